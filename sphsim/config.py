@@ -1,0 +1,289 @@
+"""Scene configuration: YAML file -> dict -> --set overrides -> frozen dataclasses.
+
+Every key is declared once, below, with its default, how it is coerced and what it must satisfy.
+Errors are ConfigError with the dotted path of the key, and a "did you mean" for misspellings.
+PyYAML reads `1e-3` as a string and `no` as False, so values are coerced by the declared type.
+"""
+import difflib
+import math
+from dataclasses import dataclass, field, fields, is_dataclass
+from pathlib import Path
+
+import yaml
+
+AUTO = "auto"
+
+
+class ConfigError(ValueError):
+    """A scene that cannot run; the message names the dotted key."""
+
+
+# -- coercion: value -> declared type, or a message -------------------------------------------
+
+def _number(value):
+    if isinstance(value, bool):
+        raise TypeError
+    if isinstance(value, (int, float)):
+        return value
+    if isinstance(value, str):
+        return float(value.strip())
+    raise TypeError
+
+
+def as_float(value):
+    x = float(_number(value))
+    if not math.isfinite(x):
+        raise ValueError("must be a finite number")
+    return x
+
+
+def as_int(value):
+    x = _number(value)
+    if isinstance(x, float) and not x.is_integer():
+        raise ValueError(f"expected an integer, got {value!r}")
+    return int(x)
+
+
+def as_str(value):
+    if not isinstance(value, str):
+        raise TypeError
+    return value
+
+
+def as_float_or_auto(value):
+    return AUTO if value == AUTO else as_float(value)
+
+
+def as_names(value):
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise TypeError
+    return tuple(value)
+
+
+_TYPE_NAMES = {as_float: "a number", as_int: "an integer", as_str: "a string",
+               as_float_or_auto: "a number or 'auto'", as_names: "a list of names"}
+
+
+def positive(x):
+    return None if x == AUTO or x > 0 else "must be > 0"
+
+
+def non_negative(x):
+    return None if x >= 0 else "must be >= 0"
+
+
+def at_least_one(x):
+    return None if x >= 1 else "must be >= 1"
+
+
+def one_of(*choices):
+    return lambda x: None if x in choices else f"must be one of {', '.join(map(str, choices))}"
+
+
+def option(default, coerce, check=None, key=None):
+    """A config key: default, coercion, validity check, and its YAML name when not the field's."""
+    return field(default=default, metadata=dict(coerce=coerce, check=check, key=key))
+
+
+# -- the schema --------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ParticlesConfig:
+    n: int = option(100, as_int, at_least_one)
+    seed: int = option(0, as_int, non_negative)
+
+
+@dataclass(frozen=True)
+class StarConfig:
+    mass: float = option(2.0, as_float, positive)
+    radius: float = option(0.75, as_float, positive)
+
+
+@dataclass(frozen=True)
+class EosConfig:
+    kind: str = option("polytropic", as_str)
+    k: float = option(0.1, as_float, positive)
+    n: float = option(1.0, as_float, positive)
+
+
+@dataclass(frozen=True)
+class ToyGravityConfig:
+    lam: object = option(AUTO, as_float_or_auto, positive, key="lambda")
+
+
+@dataclass(frozen=True)
+class DampingConfig:
+    nu: float = option(1.0, as_float, non_negative)
+
+
+@dataclass(frozen=True)
+class KernelConfig:
+    kind: str = option("truncated_gaussian", as_str)
+    h: object = option(AUTO, as_float_or_auto, positive)
+
+
+@dataclass(frozen=True)
+class TimeConfig:
+    t_end: float = option(20.0, as_float, positive)
+    dt: float = option(0.04, as_float, positive)
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    dir: str = option("output/collapse", as_str)
+    every: float = option(1.0, as_float, positive)
+
+
+@dataclass(frozen=True)
+class Scene:
+    scene: str = option("toy_star", as_str)
+    dim: int = option(2, as_int, one_of(1, 2, 3))
+    effects: tuple = option(("pressure", "toy_gravity", "damping"), as_names)
+    particles: ParticlesConfig = ParticlesConfig()
+    star: StarConfig = StarConfig()
+    eos: EosConfig = EosConfig()
+    toy_gravity: ToyGravityConfig = ToyGravityConfig()
+    damping: DampingConfig = DampingConfig()
+    kernel: KernelConfig = KernelConfig()
+    time: TimeConfig = TimeConfig()
+    output: OutputConfig = OutputConfig()
+
+
+def _key(f):
+    return f.metadata.get("key") or f.name
+
+
+def dotted_keys(cls=Scene, prefix=""):
+    """Every valid dotted key of the schema."""
+    keys = []
+    for f in fields(cls):
+        path = prefix + _key(f)
+        keys += dotted_keys(f.type, path + ".") if is_dataclass(f.type) else [path]
+    return keys
+
+
+def _unknown(path, section_keys):
+    guess = difflib.get_close_matches(path, dotted_keys(), n=1, cutoff=0.6)
+    hint = f"; did you mean '{guess[0]}'?" if guess else f"; valid here: {', '.join(section_keys)}"
+    return ConfigError(f"{path}: unknown key{hint}")
+
+
+def _build(cls, data, prefix):
+    if not isinstance(data, dict):
+        raise ConfigError(f"{prefix.rstrip('.') or 'scene'}: expected a mapping of keys")
+    known = {_key(f): f for f in fields(cls)}
+    for name in data:
+        if name not in known:
+            raise _unknown(prefix + str(name), list(known))
+    values = {}
+    for name, f in known.items():
+        path = prefix + name
+        if is_dataclass(f.type):
+            values[f.name] = _build(f.type, data.get(name, {}), path + ".")
+        elif name in data:
+            values[f.name] = _coerce(path, data[name], f.metadata)
+    return cls(**values)
+
+
+def _coerce(path, raw, meta):
+    coerce, check = meta["coerce"], meta["check"]
+    try:
+        value = coerce(raw)
+    except (TypeError, ValueError) as err:
+        detail = str(err) if isinstance(err, ValueError) and str(err) and "could not" not in str(err) \
+            else f"expected {_TYPE_NAMES[coerce]}, got {raw!r}"
+        raise ConfigError(f"{path}: {detail}") from None
+    problem = check(value) if check else None
+    if problem:
+        raise ConfigError(f"{path}: {problem} (got {raw!r})")
+    return value
+
+
+def parse_override(text):
+    """'a.b=value' -> (['a', 'b'], value parsed as YAML)."""
+    key, sep, raw = text.partition("=")
+    if not sep or not key.strip():
+        raise ConfigError(f"--set {text!r}: expected KEY=VALUE, e.g. particles.n=2000")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else ""
+    except yaml.YAMLError:
+        raise ConfigError(f"{key.strip()}: cannot parse value {raw!r}") from None
+    return key.strip().split("."), value
+
+
+def apply_overrides(data, overrides):
+    """Apply --set overrides (dotted paths) to the raw scene dict, in order."""
+    for text in overrides:
+        path, value = parse_override(text)
+        node = data
+        for depth, part in enumerate(path[:-1]):
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise ConfigError(f"{'.'.join(path[:depth + 1])}: is a value, not a section")
+            node = child
+        node[path[-1]] = value
+    return data
+
+
+def read_yaml(path):
+    """The raw scene dict of a YAML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"{path}: no such config file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark else ""
+        raise ConfigError(f"{path}: not valid YAML{where}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read ({err.__class__.__name__})") from None
+    return {} if data is None else data
+
+
+def scene_from_dict(data):
+    """Validated Scene from a raw dict; the registries decide which names exist."""
+    scene = _build(Scene, data, "")
+    _check_names(scene)
+    return scene
+
+
+def load_scene(path, overrides=()):
+    """Scene from a YAML file with --set overrides applied."""
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: expected a mapping of keys at the top level")
+    return scene_from_dict(apply_overrides(data, overrides))
+
+
+def _check_names(scene):
+    from sphsim import kernels, physics, scenes
+
+    _check_name("scene", scene.scene, scenes.SCENES)
+    _check_name("kernel.kind", scene.kernel.kind, kernels.KERNELS)
+    _check_name("eos.kind", scene.eos.kind, physics.EOS)
+    for name in scene.effects:
+        _check_name("effects", name, physics.EFFECTS)
+    if len(set(scene.effects)) != len(scene.effects):
+        raise ConfigError(f"effects: listed twice: {list(scene.effects)}")
+
+
+def _check_name(path, name, registry):
+    if name not in registry:
+        guess = difflib.get_close_matches(name, list(registry), n=1)
+        hint = f"; did you mean '{guess[0]}'?" if guess else ""
+        raise ConfigError(f"{path}: unknown name {name!r}{hint} (known: {', '.join(registry)})")
+
+
+def flatten(obj, prefix=""):
+    """{dotted key: value} of a Scene (tuples become lists)."""
+    out = {}
+    for f in fields(obj):
+        value, path = getattr(obj, f.name), prefix + _key(f)
+        if is_dataclass(value):
+            out.update(flatten(value, path + "."))
+        else:
+            out[path] = list(value) if isinstance(value, tuple) else value
+    return out

@@ -1,0 +1,147 @@
+"""HDF5 snapshots in the GADGET/SWIFT layout, so SPLASH, yt and swiftsimio-style scripts open them.
+
+/Header      Time, Dimension, NumPart_ThisFile, NumPart_Total, NumPart_Total_HighWord (six
+             entries, gas first), MassTable (six zeros: masses are per particle),
+             NumFilesPerSnapshot, BoxSize, Step, plus the zeros GADGET readers expect
+             (Redshift, Omega0, OmegaLambda, HubbleParam, Flag_*).
+/PartType0   Coordinates, Velocities, Accelerations (N x 3, unused axes zero), Masses, Density,
+             Pressure, SmoothingLength, InternalEnergy, ParticleIDs
+/Parameters  attributes: the fully resolved scene, dotted keys, derived values included.
+A snapshot is written to a temporary name and renamed, so a reader never sees half a file.
+"""
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+FIELDS = {   # dataset name -> (Particles attribute, is a vector)
+    "Coordinates": ("x", True),
+    "Velocities": ("v", True),
+    "Accelerations": ("a", True),
+    "Masses": ("m", False),
+    "Density": ("rho", False),
+    "Pressure": ("P", False),
+    "SmoothingLength": ("h", False),
+    "InternalEnergy": ("u", False),
+    "ParticleIDs": ("ids", False),
+}
+
+
+class SnapshotError(ValueError):
+    """A snapshot file that cannot be read; the message names the file and what is wrong."""
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    time: float
+    step: int
+    dim: int
+    data: dict        # Particles attribute name -> array ((3, N) for vectors)
+    parameters: dict  # dotted key -> value
+
+    @property
+    def n(self):
+        return self.data["m"].shape[0]
+
+
+def snapshot_path(directory, index):
+    return Path(directory) / f"snapshot_{index:04d}.h5"
+
+
+def write_snapshot(path, S, time, step, dim, parameters):
+    """Write state S at `time` to `path` atomically (temporary file, flush, rename)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with h5py.File(tmp, "w") as f:
+            _write_header(f, S, time, step, dim)
+            gas = f.create_group("PartType0")
+            for name, (attr, vector) in FIELDS.items():
+                arr = getattr(S, attr)
+                gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr)
+            params = f.create_group("Parameters")
+            for key, value in parameters.items():
+                params.attrs[key] = _attr_value(value)
+            f.flush()
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _write_header(f, S, time, step, dim):
+    n = S.m.shape[0]
+    counts = np.array([n, 0, 0, 0, 0, 0], dtype=np.uint32)
+    extent = float(np.abs(S.x).max()) if n else 1.0
+    header = f.create_group("Header")
+    attrs = dict(
+        Time=float(time), Dimension=int(dim), Step=int(step),
+        NumPart_ThisFile=counts, NumPart_Total=counts,
+        NumPart_Total_HighWord=np.zeros(6, dtype=np.uint32),
+        MassTable=np.zeros(6), NumFilesPerSnapshot=1,
+        BoxSize=2.0 * extent if extent > 0 else 1.0,
+        Redshift=0.0, Omega0=0.0, OmegaLambda=0.0, HubbleParam=1.0,
+        Flag_Sfr=0, Flag_Cooling=0, Flag_Feedback=0, Flag_StellarAge=0, Flag_Metals=0,
+        Flag_DoublePrecision=1,
+    )
+    for key, value in attrs.items():
+        header.attrs[key] = value
+
+
+def _attr_value(value):
+    if isinstance(value, (list, tuple)):
+        return np.array([str(v) for v in value], dtype=h5py.string_dtype())
+    return value
+
+
+def _from_attr(value):
+    if isinstance(value, np.ndarray):
+        return [v.decode() if isinstance(v, bytes) else str(v) for v in value.tolist()]
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def read_snapshot(path):
+    """Read and validate a snapshot; any problem is a one-line SnapshotError."""
+    path = Path(path)
+    if not path.is_file():
+        raise SnapshotError(f"{path}: no such snapshot file")
+    try:
+        with h5py.File(path, "r") as f:
+            return _read(f, path)
+    except SnapshotError:
+        raise
+    except (OSError, KeyError, ValueError, TypeError) as err:
+        raise SnapshotError(f"{path}: not a readable sphsim snapshot ({err.__class__.__name__})") from None
+
+
+def _read(f, path):
+    for group in ("Header", "PartType0"):
+        if group not in f:
+            raise SnapshotError(f"{path}: missing group /{group}")
+    header, gas = f["Header"].attrs, f["PartType0"]
+    for key in ("Time", "Dimension"):
+        if key not in header:
+            raise SnapshotError(f"{path}: /Header has no attribute {key}")
+    data = {}
+    for name, (attr, vector) in FIELDS.items():
+        if name not in gas:
+            raise SnapshotError(f"{path}: missing dataset /PartType0/{name}")
+        arr = gas[name][()]
+        data[attr] = np.ascontiguousarray(arr.T) if vector else arr
+    n = data["m"].shape[0]
+    for name, (attr, vector) in FIELDS.items():
+        want = (3, n) if vector else (n,)
+        if data[attr].shape != want:
+            raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape[::-1]}, "
+                                f"expected {want[::-1]}")
+    if not np.all(np.isfinite(data["x"])):
+        raise SnapshotError(f"{path}: /PartType0/Coordinates holds NaN or Inf")
+    params = {k: _from_attr(v) for k, v in f["Parameters"].attrs.items()} if "Parameters" in f else {}
+    return Snapshot(time=float(header["Time"]), step=int(header.get("Step", 0)),
+                    dim=int(header["Dimension"]), data=data, parameters=params)

@@ -1,0 +1,35 @@
+"""Dimensionless SPH kernels in q = r/h.
+
+Each kernel is one module with:
+  SUPPORT   support radius in units of h (W = 0 for q >= SUPPORT)
+  SIGMA     normalisation (1D, 2D, 3D): W(r, h) = SIGMA[d-1] h^-d f(q)
+  w_dwq(q)  jitted, returns (f(q), f'(q)/q). Returning f'/q (computed without a division)
+            keeps grad W = SIGMA h^-(d+2) (f'/q) (x_i - x_j) finite at r = 0 (coincident particles).
+  W_DWQ     optional {dim: function name} where a dimension needs another shape (Wendland 1D).
+A new kernel is one module and one line in KERNELS.
+"""
+import importlib
+
+KERNELS = {
+    "cubic_spline": "sphsim.kernels.cubic",
+    "gaussian": "sphsim.kernels.gaussian",
+    "truncated_gaussian": "sphsim.kernels.truncated_gaussian",
+    "lucy": "sphsim.kernels.lucy",
+    "wendland_c2": "sphsim.kernels.wendland_c2",
+}
+
+
+def kernel_module(name):
+    """The module implementing kernel `name` (a key of KERNELS)."""
+    return importlib.import_module(KERNELS[name])
+
+
+def function_name(module, dim):
+    """Name of the w_dwq function the kernel uses in `dim` dimensions."""
+    return getattr(module, "W_DWQ", {}).get(dim, "w_dwq")
+
+
+def kernel_function(name, dim):
+    """The jitted (f, f'/q) function of kernel `name` in `dim` dimensions."""
+    module = kernel_module(name)
+    return getattr(module, function_name(module, dim))

@@ -1,0 +1,1 @@
+"""Neighbour search. Knows nothing of physics: positions in, particle ranges out."""

@@ -1,0 +1,109 @@
+"""Cell-list neighbour search on a grid that follows the particles.
+
+Cells have the kernel's support radius as their side, so every neighbour of a particle lies
+in the 3^d cells around its own. Particles are sorted by cell key (x fastest), which makes
+the three cells of one row along x contiguous in memory: a particle's candidates are
+3^(d-1) ranges of consecutive indices (the layout of a tuned C cell list).
+
+No dense grid is allocated: only occupied cells exist, found by binary search on their keys.
+When the raw grid would be too large for a 63-bit key (a particle 1e6 radii away), each axis
+is compressed to the occupied cell coordinates, keeping neighbouring coordinates adjacent and
+putting a gap between non-neighbouring ones, so the search is unchanged and memory is O(N).
+"""
+from typing import NamedTuple
+
+import numpy as np
+
+from sphsim._jit import jit
+
+_KEY_LIMIT = 2**62
+_COORD_LIMIT = 2.0**52   # beyond this cell coordinates are no longer exact in float64
+
+
+class Cells(NamedTuple):
+    order: np.ndarray     # (N,) permutation that sorts the particles by cell
+    cell_of: np.ndarray   # (N,) cell index of each particle, in sorted order
+    rows: np.ndarray      # (n_cells, 3^(d-1), 2) [start, end) ranges of the neighbour rows
+
+
+class CellListError(ValueError):
+    """The particles cannot be binned (non-finite positions or an absurd spread)."""
+
+
+def build_cells(x, dim, cell_size):
+    """Bin positions x (3, N) into cells of side `cell_size`; see the module docstring."""
+    coords = _cell_coords(x[:dim], cell_size)
+    extent = [int(c.max()) + 1 for c in coords]
+    if np.prod([float(e) for e in extent]) >= _KEY_LIMIT:
+        coords = np.array([_compress(c) for c in coords])
+        extent = [int(c.max()) + 1 for c in coords]
+    extent += [1] * (3 - dim)
+    keys = _keys(coords, extent)
+    order = np.argsort(keys, kind="stable")
+    keys = keys[order]
+    first = np.flatnonzero(np.r_[True, keys[1:] != keys[:-1]])
+    cell_of = np.cumsum(np.r_[True, keys[1:] != keys[:-1]]) - 1
+    cell_start = np.r_[first, len(keys)].astype(np.int64)
+    cell_coords = np.zeros((3, len(first)), dtype=np.int64)
+    cell_coords[:dim] = coords[:, order[first]]
+    rows = _row_ranges(keys[first], cell_coords, np.array(extent, dtype=np.int64), cell_start, dim)
+    return Cells(order=order, cell_of=cell_of.astype(np.int64), rows=rows)
+
+
+def _cell_coords(x, cell_size):
+    if not np.all(np.isfinite(x)):
+        raise CellListError("non-finite particle position")
+    scaled = (x - x.min(axis=1)[:, None]) / cell_size
+    if scaled.size and scaled.max() >= _COORD_LIMIT:
+        raise CellListError(
+            f"particles spread over {scaled.max():.3g} cell sizes: too far apart to bin")
+    return np.floor(scaled).astype(np.int64)
+
+
+def _compress(c):
+    """Occupied coordinates renumbered 0, 1, ...: neighbours stay adjacent, others get a gap."""
+    values, inverse = np.unique(c, return_inverse=True)
+    step = np.where(np.diff(values) > 1, 2, 1)
+    return np.r_[0, np.cumsum(step)][inverse].astype(np.int64)
+
+
+def _keys(coords, extent):
+    keys = np.zeros(coords.shape[1], dtype=np.int64)
+    for k in reversed(range(coords.shape[0])):
+        keys = keys * extent[k] + coords[k]
+    return keys
+
+
+@jit
+def _row_ranges(cell_keys, cell_coords, extent, cell_start, dim):
+    """For each cell, the particle range of each of its 3^(d-1) neighbour rows along x."""
+    n_cells = cell_keys.shape[0]
+    nx, ny, nz = extent[0], extent[1], extent[2]
+    dy_max = 1 if dim > 1 else 0
+    dz_max = 1 if dim > 2 else 0
+    rows = np.zeros((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
+    for c in range(n_cells):
+        cx, cy, cz = cell_coords[0, c], cell_coords[1, c], cell_coords[2, c]
+        r = 0
+        for dz in range(-dz_max, dz_max + 1):
+            for dy in range(-dy_max, dy_max + 1):
+                yy, zz = cy + dy, cz + dz
+                if 0 <= yy < ny and 0 <= zz < nz:
+                    base = nx * (yy + ny * zz)
+                    lo = np.searchsorted(cell_keys, base + max(cx - 1, 0), side="left")
+                    hi = np.searchsorted(cell_keys, base + min(cx + 1, nx - 1), side="right")
+                    rows[c, r, 0] = cell_start[lo]
+                    rows[c, r, 1] = cell_start[hi]
+                r += 1
+    return rows
+
+
+def neighbour_lists(cells, x, dim, cut):
+    """Sorted neighbour indices (r < cut) of each particle of the sorted positions x: for tests."""
+    result = []
+    for i in range(x.shape[1]):
+        ranges = cells.rows[cells.cell_of[i]]
+        cand = np.concatenate([np.arange(lo, hi) for lo, hi in ranges])
+        r2 = ((x[:dim, cand] - x[:dim, i : i + 1]) ** 2).sum(axis=0)
+        result.append(np.sort(cand[r2 < cut * cut]))
+    return result

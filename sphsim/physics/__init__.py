@@ -1,0 +1,36 @@
+"""Effects: one module per physical term, looked up by the name a scene gives in `effects`.
+
+An effect module defines
+  STAGE          "pair" (summed over neighbours) or "particle" (once per particle)
+  NEEDS_EOS      True when its term reads pressure or sound speed
+  <Name>Params   a NamedTuple of its parameters, defined in the module (so numba caches it) and
+                 named uniquely: numba's parallel lowering confuses same-named NamedTuple classes
+  params(scene, derived) -> Params
+  term           jitted; pair: term(i, j, dx, dy, dz, w, F, h, S, prm), particle: term(i, S, prm).
+                 It returns (ax, ay, az, du): contributions to dv_i/dt and du_i/dt. Terms are pure:
+                 the loop driver does all writing. grad_i W_ij = F (dx, dy, dz), dx = x_i - x_j.
+  potential_energy(S, prm)   optional: its share of the diagnostics' potential energy.
+An effect a scene does not name is never imported into the generated loops, so it is neither
+compiled nor run (see sphsim/scheme.py).
+"""
+import importlib
+
+EFFECTS = {
+    "pressure": "sphsim.physics.pressure",
+    "toy_gravity": "sphsim.physics.toy_gravity",
+    "damping": "sphsim.physics.damping",
+}
+
+EOS = {
+    "polytropic": "sphsim.physics.polytropic",
+}
+
+
+def effect_module(name):
+    """The module of effect `name` (a key of EFFECTS)."""
+    return importlib.import_module(EFFECTS[name])
+
+
+def eos_module(name):
+    """The module of equation of state `name` (a key of EOS)."""
+    return importlib.import_module(EOS[name])

@@ -1,0 +1,21 @@
+"""Linear drag -nu v that lets a toy star settle (Monaghan & Price 2004)."""
+from typing import NamedTuple
+
+from sphsim._jit import jit_term
+
+STAGE = "particle"
+NEEDS_EOS = False
+
+
+class DampingParams(NamedTuple):
+    nu: float
+
+
+def params(scene, derived):
+    return DampingParams(nu=scene.damping.nu)
+
+
+@jit_term
+def term(i, S, prm):
+    """-nu v_i; adds to dv_i/dt."""
+    return -prm.nu * S.v[0, i], -prm.nu * S.v[1, i], -prm.nu * S.v[2, i], 0.0
