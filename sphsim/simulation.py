@@ -22,6 +22,10 @@ DIAGNOSTICS = ["step", "time", "dt", "kinetic_energy", "internal_energy", "poten
 _CELL_MARGIN = 1.0 + 1e-10
 
 
+COURANT = 0.3            # C in dt <= C h / c (Monaghan 1997)
+COURANT_WARN_FACTOR = 3.0   # warn past 0.9 h/c: measured on the collapse, 4x C still converged, 9x did not
+
+
 class SimulationError(RuntimeError):
     """A run that cannot go on (a non-finite value); the message says where and when."""
 
@@ -99,6 +103,19 @@ def check_finite(S, step, t):
                                   f"particle ID {S.ids[index]}")
 
 
+def output_times(t_end, every):
+    """Snapshot times after t = 0: every, 2 every, ... and t_end (no near-duplicate at the end)."""
+    count = math.floor(t_end / every * (1 + 1e-12))
+    times = [k * every for k in range(1, count + 1) if k * every < t_end * (1 - 1e-12)]
+    return times + [t_end]
+
+
+def count_steps(times, dt):
+    """Steps of size dt (each segment's last one shortened) from t = 0 through `times`."""
+    starts = [0.0] + times[:-1]
+    return sum(max(1, math.ceil((b - a) / dt - 1e-9)) for a, b in zip(starts, times))
+
+
 class Simulation:
     """A scene ready to run: build with Simulation(scene), then run(output_dir)."""
 
@@ -108,8 +125,10 @@ class Simulation:
         self.forces = Forces(scene, self.derived)
         self.state, _ = self.forces(scene_module(scene.scene).initial_state(scene, self.derived))
         self.step, self.time = 0, 0.0
-        t_end, dt = scene.time.t_end, scene.time.dt
-        self.n_steps = max(1, math.ceil(t_end / dt - 1e-9))
+        self.last_snapshot_time = None
+        self.output_times = output_times(scene.time.t_end, scene.output.every)
+        self._segment, self._segment_start, self._steps_in_segment = 0, 0.0, 0
+        self.n_steps = count_steps(self.output_times, scene.time.dt)
 
     def parameters(self):
         """The fully resolved scene: every key, with derived values in place of 'auto'."""
@@ -121,32 +140,69 @@ class Simulation:
                        "star.equilibrium_radius": self.derived.radius})
         return params
 
+    def courant_dt(self):
+        """C h / max(c): the largest stable step for the sound speed now (inf without pressure)."""
+        c_max = float(self.state.cs.max()) if self.state.cs.size else 0.0
+        return COURANT * self.derived.h / c_max if c_max > 0 else math.inf
+
+    def courant_warning(self):
+        """A message when the fixed dt exceeds the Courant limit by COURANT_WARN_FACTOR, else None."""
+        limit, dt = self.courant_dt(), self.scene.time.dt
+        if dt <= COURANT_WARN_FACTOR * limit:
+            return None
+        return (f"time.dt = {dt:g} is {dt / limit:.1f}x the Courant limit 0.3 h/c = {limit:.3g} "
+                f"at step {self.step}, t = {self.time:.4g}: the run may go unstable or lose accuracy; "
+                f"set time.dt <= {limit:.2g}")
+
     def advance(self):
-        """One time step (the last one shortened to land on t_end)."""
-        t_next = min((self.step + 1) * self.scene.time.dt, self.scene.time.t_end)
-        dt = t_next - self.time
-        self.state = leapfrog_step(self.state, dt, self.forces)
+        """One step of the scene's dt; (dt taken, whether it landed on an output time).
+
+        A step that would pass the next output time is shortened to land on it, so snapshots
+        are exactly at multiples of output.every and the last at t_end. Times are counted from
+        the last output time, so they do not accumulate round-off.
+        """
+        if self._segment >= len(self.output_times):
+            raise SimulationError(f"the run already reached t_end = {self.scene.time.t_end:g}")
+        dt, t_out = self.scene.time.dt, self.output_times[self._segment]
+        t_next = self._segment_start + (self._steps_in_segment + 1) * dt
+        lands = t_next >= t_out - 1e-9 * dt
+        if lands:
+            t_next = t_out
+        step_dt = t_next - self.time
+        self.state = leapfrog_step(self.state, step_dt, self.forces)
         self.step += 1
         self.time = t_next
+        if lands:
+            self._segment, self._segment_start, self._steps_in_segment = self._segment + 1, t_out, 0
+        else:
+            self._steps_in_segment += 1
         check_finite(self.state, self.step, self.time)
-        return dt
+        return step_dt, lands
 
-    def run(self, output_dir, on_step=None):
-        """Run to t_end writing snapshots and diagnostics.csv into output_dir; returns a summary."""
+    def _snapshot(self, writer):
+        writer.snapshot(self.state, self.time, self.step)
+        self.last_snapshot_time = self.time
+
+    def run(self, output_dir, on_step=None, warn=None):
+        """Run to t_end writing snapshots and diagnostics.csv into output_dir; returns a summary.
+
+        warn(message) is called once if the fixed time step breaks the Courant condition.
+        """
         out = Path(output_dir)
         out.mkdir(parents=True, exist_ok=True)
         writer = RunWriter(out, self.parameters(), self.scene.dim)
-        every, started = self.scene.output.every, clock.perf_counter()
-        next_snapshot = every
+        started, warned = clock.perf_counter(), warn is None
         with writer:
             writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
-            writer.snapshot(self.state, self.time, self.step)
+            self._snapshot(writer)
             while self.step < self.n_steps:
-                dt = self.advance()
+                dt, lands = self.advance()
                 writer.diagnostics(self.step, self.time, dt, diagnostics(self.state, self.forces))
-                if self.time >= next_snapshot - 1e-9 * every or self.step == self.n_steps:
-                    writer.snapshot(self.state, self.time, self.step)
-                    next_snapshot = (math.floor(self.time / every + 1e-9) + 1) * every
+                if lands:
+                    self._snapshot(writer)
+                if not warned and (message := self.courant_warning()):
+                    warn(message)
+                    warned = True
                 if on_step:
                     on_step(self)
         return dict(steps=self.step, wall=clock.perf_counter() - started,

@@ -1,0 +1,65 @@
+"""Cell list against brute force: identical neighbour sets, cell edges, far-apart clusters."""
+import numpy as np
+import pytest
+
+from sphsim.neighbours import brute
+from sphsim.neighbours.cell_list import CellListError, build_cells, neighbour_lists
+
+
+def assert_same_neighbours(x, dim, cut):
+    cells = build_cells(x, dim, cut)
+    xs = x[:, cells.order]
+    found = neighbour_lists(cells, xs, dim, cut)
+    expected = brute.neighbour_lists(xs, dim, cut)
+    for i, (a, b) in enumerate(zip(found, expected)):
+        assert np.array_equal(a, b), f"particle {i}: cell list {a} vs brute force {b}"
+    return cells
+
+
+def padded(points):
+    x = np.zeros((3, points.shape[1]))
+    x[: points.shape[0]] = points
+    return x
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_random_particles(dim):
+    rng = np.random.default_rng(dim)
+    x = padded(rng.random((dim, 400)))
+    assert_same_neighbours(x, dim, cut=0.13)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_particles_exactly_on_cell_edges(dim):
+    # A lattice with spacing cut/2 puts particles on every cell face and pairs at exactly r = cut
+    # (excluded: the loops use r < cut), plus duplicates at identical positions.
+    cut = 0.25
+    axes = np.meshgrid(*[np.arange(9) * cut / 2] * dim, indexing="ij")
+    lattice = np.array([a.ravel() for a in axes])
+    x = padded(np.concatenate([lattice, lattice[:, ::7]], axis=1))
+    cells = assert_same_neighbours(x, dim, cut)
+    assert cells.rows.shape[1] == 3 ** (dim - 1)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_far_apart_clusters_do_not_allocate_the_box(dim):
+    rng = np.random.default_rng(7)
+    star = rng.random((dim, 300))
+    far = rng.random((dim, 50)) * 0.3 + 1e6
+    single = np.full((dim, 1), -3e7)
+    x = padded(np.concatenate([star, far, single], axis=1))
+    cells = assert_same_neighbours(x, dim, cut=0.05)
+    # Only occupied cells exist: never more cells than particles, whatever the spread.
+    assert cells.rows.shape[0] <= x.shape[1]
+
+
+def test_dense_core_beside_a_star():
+    rng = np.random.default_rng(3)
+    x = padded(np.concatenate([rng.random((2, 300)), 0.5 + 1e-4 * rng.random((2, 200))], axis=1))
+    assert_same_neighbours(x, 2, cut=0.08)
+
+
+def test_non_finite_positions_are_refused():
+    x = padded(np.array([[0.0, np.nan, 1.0]]))
+    with pytest.raises(CellListError, match="non-finite"):
+        build_cells(x, 1, 0.1)

@@ -1,0 +1,74 @@
+"""Kernels: normalisation in 1D/2D/3D, W >= 0, gradient against finite differences, compact support."""
+import math
+
+import numpy as np
+import pytest
+
+from sphsim import kernels
+
+ALL = sorted(kernels.KERNELS)
+# Mass of exp(-q^2)/pi^(d/2) beyond q = 5, where the Gaussian kernel stops (1 - P(d/2, 25)).
+GAUSSIAN_TAIL = {1: math.erfc(5.0), 2: math.exp(-25.0),
+                 3: math.erfc(5.0) + 10.0 / math.sqrt(math.pi) * math.exp(-25.0)}
+SURFACE = {1: 2.0, 2: 2.0 * math.pi, 3: 4.0 * math.pi}   # measure of the unit sphere in d dims
+
+
+def simpson(y, x):
+    """Composite Simpson rule on an odd number of equally spaced points."""
+    step = x[1] - x[0]
+    return step / 3.0 * (y[0] + y[-1] + 4.0 * y[1:-1:2].sum() + 2.0 * y[2:-1:2].sum())
+
+
+def f_of(name, dim, q):
+    fn = kernels.kernel_function(name, dim)
+    return np.array([fn(v)[0] for v in q]), np.array([fn(v)[1] for v in q])
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("name", ALL)
+def test_kernel_integrates_to_one(name, dim):
+    module = kernels.kernel_module(name)
+    # Knots at the kernels' breakpoints (q = 1 and the support) keep Simpson exact to ~1e-12.
+    total = 0.0
+    edges = [0.0] + [b for b in (1.0,) if b < module.SUPPORT] + [module.SUPPORT]
+    for a, b in zip(edges[:-1], edges[1:]):
+        q = np.linspace(a, b, 40001)
+        f, _ = f_of(name, dim, q[:-1])
+        f = np.r_[f, f_of(name, dim, [b - 1e-15])[0]]
+        total += simpson(module.SIGMA[dim - 1] * SURFACE[dim] * q ** (dim - 1) * f, q)
+    assert total == pytest.approx(1.0 - (GAUSSIAN_TAIL[dim] if name == "gaussian" else 0.0), abs=1e-11)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("name", ALL)
+def test_gradient_matches_finite_difference(name, dim):
+    module = kernels.kernel_module(name)
+    q = np.linspace(0.013, module.SUPPORT * 0.97, 97)
+    eps = 1e-6
+    f, g = f_of(name, dim, q)
+    fd = (f_of(name, dim, q + eps)[0] - f_of(name, dim, q - eps)[0]) / (2 * eps)
+    np.testing.assert_allclose(g * q, fd, rtol=1e-6, atol=1e-8)
+    assert np.all(f >= 0.0)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("name", ALL)
+def test_compact_support(name, dim):
+    module = kernels.kernel_module(name)
+    f, g = f_of(name, dim, [module.SUPPORT, module.SUPPORT * (1 + 1e-12), module.SUPPORT + 1.0, 1e3])
+    assert np.all(f == 0.0) and np.all(g == 0.0)
+    inside, _ = f_of(name, dim, [0.0, module.SUPPORT * 0.5])
+    assert np.all(inside > 0.0)
+
+
+def test_truncated_gaussian_normalisation_matches_reference_table():
+    # ../shared/reference/physics.md section 3, the q_c = 3 row.
+    sigma = kernels.kernel_module("truncated_gaussian").SIGMA
+    np.testing.assert_allclose(sigma, [0.564202047051, 0.318349173593, 0.179666148218], rtol=1e-11)
+
+
+def test_gradient_is_finite_at_zero_separation():
+    for name in ALL:
+        for dim in (1, 2, 3):
+            f, g = kernels.kernel_function(name, dim)(0.0)
+            assert math.isfinite(g) and f > 0.0

@@ -1,0 +1,88 @@
+"""Snapshots: the GADGET/SWIFT HDF5 layout, the resolved parameters, atomic writes, yt reads them."""
+import h5py
+import numpy as np
+import pytest
+
+from sphsim import io
+
+
+def test_snapshot_series_from_initial_state_to_t_end(short_run):
+    sim, summary = short_run
+    snaps = summary["snapshots"]
+    times = [h5py.File(p)["Header"].attrs["Time"] for p in snaps]
+    assert [p.name for p in snaps] == [f"snapshot_{i:04d}.h5" for i in range(5)]
+    np.testing.assert_allclose(times, [0.0, 0.5, 1.0, 1.5, 2.0], atol=1e-12)
+    assert not list(snaps[0].parent.glob(".*tmp*")), "temporary files left behind"
+
+
+def test_header_and_particle_datasets(short_run):
+    sim, summary = short_run
+    with h5py.File(summary["snapshots"][-1]) as f:
+        header = f["Header"].attrs
+        # 0.5 / 0.04 = 12.5: each 0.5 interval is 12 steps of 0.04 and one of 0.02.
+        assert header["Dimension"] == 2 and header["Step"] == 52
+        assert list(header["NumPart_ThisFile"]) == [200, 0, 0, 0, 0, 0]
+        assert list(header["NumPart_Total"]) == [200, 0, 0, 0, 0, 0]
+        assert list(header["MassTable"]) == [0.0] * 6 and header["NumFilesPerSnapshot"] == 1
+        assert "BoxSize" in header
+        gas = f["PartType0"]
+        for name in ("Coordinates", "Velocities", "Accelerations"):
+            assert gas[name].shape == (200, 3)
+        assert np.all(gas["Coordinates"][:, 2] == 0.0)   # unused axis of a 2D run
+        for name in ("Masses", "Density", "Pressure", "SmoothingLength", "InternalEnergy", "ParticleIDs"):
+            assert gas[name].shape == (200,)
+        assert sorted(gas["ParticleIDs"][()]) == list(range(200))
+        np.testing.assert_allclose(gas["Pressure"][()], 0.1 * gas["Density"][()] ** 2, rtol=1e-14)
+        np.testing.assert_allclose(gas["InternalEnergy"][()], 0.1 * gas["Density"][()], rtol=1e-14)
+
+
+def test_parameters_hold_the_resolved_scene(short_run):
+    sim, summary = short_run
+    params = io.read_snapshot(summary["snapshots"][0]).parameters
+    assert params["toy_gravity.lambda"] == pytest.approx(8 * 0.1 * 2.0 / (np.pi * 0.75**4), rel=1e-14)
+    assert params["particles.mass"] == pytest.approx(2.0 / 200)
+    assert params["kernel.h"] == pytest.approx(0.04 / np.sqrt(200 / 1000), rel=1e-14)
+    assert params["kernel.h_rule"] == "auto" and params["kernel.kind"] == "truncated_gaussian"
+    assert params["effects"] == ["pressure", "toy_gravity", "damping"]
+    assert params["time.dt"] == 0.04 and params["particles.n"] == 200
+
+
+def test_read_snapshot_round_trips_the_state(short_run):
+    sim, summary = short_run
+    snap = io.read_snapshot(summary["snapshots"][-1])
+    assert snap.time == pytest.approx(2.0) and snap.dim == 2 and snap.n == 200
+    np.testing.assert_array_equal(snap.data["x"], sim.state.x)
+    np.testing.assert_array_equal(snap.data["rho"], sim.state.rho)
+
+
+def test_yt_reads_density_and_positions(short_run):
+    yt = pytest.importorskip("yt")
+    sim, summary = short_run
+    ds = yt.load(str(summary["snapshots"][-1]))
+    data = ds.all_data()
+    rho = data["PartType0", "Density"].d
+    x = data["PartType0", "Coordinates"].d
+    order = np.argsort(data["PartType0", "ParticleIDs"].d)
+    np.testing.assert_array_equal(rho[order], sim.state.rho[np.argsort(sim.state.ids)])
+    np.testing.assert_array_equal(x[order].T, sim.state.x[:, np.argsort(sim.state.ids)])
+
+
+@pytest.mark.parametrize("damage", ["truncate", "drop_density", "nan_position", "wrong_shape"])
+def test_damaged_snapshots_are_reported(short_run, tmp_path, damage):
+    _, summary = short_run
+    path = tmp_path / "bad.h5"
+    path.write_bytes(summary["snapshots"][-1].read_bytes())
+    if damage == "truncate":
+        path.write_bytes(path.read_bytes()[:3000])
+    else:
+        with h5py.File(path, "r+") as f:
+            gas = f["PartType0"]
+            if damage == "drop_density":
+                del gas["Density"]
+            elif damage == "nan_position":
+                gas["Coordinates"][0, 0] = np.nan
+            else:
+                del gas["Masses"]
+                gas["Masses"] = np.ones(7)
+    with pytest.raises(io.SnapshotError, match="bad.h5"):
+        io.read_snapshot(path)
