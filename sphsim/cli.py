@@ -3,6 +3,7 @@
 Bad input exits with status 2 and one line naming what is wrong; a run that fails numerically
 exits with status 1 and keeps every snapshot it wrote.
 """
+import sys
 import time
 from pathlib import Path
 
@@ -93,7 +94,7 @@ def _check_output_dir(out, overwrite):
 
 
 def _run_with_progress(sim, out):
-    stream = click.get_text_stream("stderr")
+    stream = sys.stderr
     warn = lambda message: click.echo(f"\nWarning: {message}", err=True)
     if not stream.isatty():
         return sim.run(out, warn=warn)

@@ -164,9 +164,19 @@ def dotted_keys(cls=Scene, prefix=""):
     return keys
 
 
-def _unknown(path, section_keys):
-    guess = difflib.get_close_matches(path, dotted_keys(), n=1, cutoff=0.6)
-    hint = f"; did you mean '{guess[0]}'?" if guess else f"; valid here: {', '.join(section_keys)}"
+def suggest(word, candidates):
+    """The candidate `word` was most likely meant to be (close spelling or a prefix), or None."""
+    close = difflib.get_close_matches(word, candidates, n=1, cutoff=0.6)
+    if close:
+        return close[0]
+    prefixed = [c for c in candidates if c.startswith(word) or word.startswith(c)]
+    return prefixed[0] if prefixed else None
+
+
+def _unknown(prefix, name, section_keys):
+    path = prefix + name
+    guess = suggest(path, [prefix + k for k in section_keys]) or suggest(path, dotted_keys())
+    hint = f"; did you mean '{guess}'?" if guess else f"; valid here: {', '.join(section_keys)}"
     return ConfigError(f"{path}: unknown key{hint}")
 
 
@@ -176,7 +186,7 @@ def _build(cls, data, prefix):
     known = {_key(f): f for f in fields(cls)}
     for name in data:
         if name not in known:
-            raise _unknown(prefix + str(name), list(known))
+            raise _unknown(prefix, str(name), list(known))
     values = {}
     for name, f in known.items():
         path = prefix + name
@@ -272,8 +282,8 @@ def _check_names(scene):
 
 def _check_name(path, name, registry):
     if name not in registry:
-        guess = difflib.get_close_matches(name, list(registry), n=1)
-        hint = f"; did you mean '{guess[0]}'?" if guess else ""
+        guess = suggest(name, list(registry))
+        hint = f"; did you mean '{guess}'?" if guess else ""
         raise ConfigError(f"{path}: unknown name {name!r}{hint} (known: {', '.join(registry)})")
 
 
