@@ -165,3 +165,7 @@ def info(snapshot):
     click.echo("parameters:")
     for key in sorted(snap.parameters):
         click.echo(f"  {key} = {snap.parameters[key]}")
+
+
+if __name__ == "__main__":
+    main()

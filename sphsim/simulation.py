@@ -103,17 +103,25 @@ def check_finite(S, step, t):
                                   f"particle ID {S.ids[index]}")
 
 
-def output_times(t_end, every):
-    """Snapshot times after t = 0: every, 2 every, ... and t_end (no near-duplicate at the end)."""
-    count = math.floor(t_end / every * (1 + 1e-12))
-    times = [k * every for k in range(1, count + 1) if k * every < t_end * (1 - 1e-12)]
-    return times + [t_end]
+class OutputSchedule:
+    """Snapshot times after t = 0: every, 2 every, ... and t_end, computed on demand.
 
+    No list is built: a scene may ask for t_end = 1e9. An output closer to t_end than
+    round-off is merged with it.
+    """
 
-def count_steps(times, dt):
-    """Steps of size dt (each segment's last one shortened) from t = 0 through `times`."""
-    starts = [0.0] + times[:-1]
-    return sum(max(1, math.ceil((b - a) / dt - 1e-9)) for a, b in zip(starts, times))
+    def __init__(self, t_end, every):
+        self.t_end, self.every = t_end, every
+        self.interior = max(0, math.ceil(t_end * (1 - 1e-12) / every) - 1)
+        self.count = self.interior + 1
+
+    def time(self, k):
+        return (k + 1) * self.every if k < self.interior else self.t_end
+
+    def steps(self, dt):
+        """Steps of size dt it takes, each interval's last one shortened (for progress bars)."""
+        per = lambda length: max(1, math.ceil(length / dt - 1e-9))
+        return self.interior * per(self.every) + per(self.t_end - self.interior * self.every)
 
 
 class Simulation:
@@ -126,9 +134,9 @@ class Simulation:
         self.state, _ = self.forces(scene_module(scene.scene).initial_state(scene, self.derived))
         self.step, self.time = 0, 0.0
         self.last_snapshot_time = None
-        self.output_times = output_times(scene.time.t_end, scene.output.every)
+        self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
         self._segment, self._segment_start, self._steps_in_segment = 0, 0.0, 0
-        self.n_steps = count_steps(self.output_times, scene.time.dt)
+        self.n_steps = self.outputs.steps(scene.time.dt)
 
     def parameters(self):
         """The fully resolved scene: every key, with derived values in place of 'auto'."""
@@ -161,9 +169,9 @@ class Simulation:
         are exactly at multiples of output.every and the last at t_end. Times are counted from
         the last output time, so they do not accumulate round-off.
         """
-        if self._segment >= len(self.output_times):
+        if self.finished:
             raise SimulationError(f"the run already reached t_end = {self.scene.time.t_end:g}")
-        dt, t_out = self.scene.time.dt, self.output_times[self._segment]
+        dt, t_out = self.scene.time.dt, self.outputs.time(self._segment)
         t_next = self._segment_start + (self._steps_in_segment + 1) * dt
         lands = t_next >= t_out - 1e-9 * dt
         if lands:
@@ -178,6 +186,10 @@ class Simulation:
             self._steps_in_segment += 1
         check_finite(self.state, self.step, self.time)
         return step_dt, lands
+
+    @property
+    def finished(self):
+        return self._segment >= self.outputs.count
 
     def _snapshot(self, writer):
         writer.snapshot(self.state, self.time, self.step)
@@ -195,7 +207,7 @@ class Simulation:
         with writer:
             writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
             self._snapshot(writer)
-            while self.step < self.n_steps:
+            while not self.finished:
                 dt, lands = self.advance()
                 writer.diagnostics(self.step, self.time, dt, diagnostics(self.state, self.forces))
                 if lands:

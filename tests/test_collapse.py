@@ -12,7 +12,7 @@ from helpers import scene
 
 def settled_error(dim, n, dt, seed=0):
     sim = Simulation(scene(dim=dim, particles={"n": n, "seed": seed}, time={"dt": dt}))
-    for _ in range(sim.n_steps):
+    while not sim.finished:
         sim.advance()
     S = sim.state
     r = np.sqrt((S.x**2).sum(axis=0))

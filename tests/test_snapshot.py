@@ -86,3 +86,21 @@ def test_damaged_snapshots_are_reported(short_run, tmp_path, damage):
                 gas["Masses"] = np.ones(7)
     with pytest.raises(io.SnapshotError, match="bad.h5"):
         io.read_snapshot(path)
+
+
+@pytest.mark.parametrize("t_end, every, dt, times, steps", [
+    (20.0, 1.0, 0.04, [1.0, 2.0, 19.0, 20.0], 500),
+    (2.0, 0.5, 0.04, [0.5, 1.0, 1.5, 2.0], 52),
+    (1.0, 0.3, 0.1, [0.3, 0.6, 0.9, 1.0], 10),
+    (1.0, 5.0, 0.3, [1.0], 4),
+    (1e9, 1.0, 0.01, [1.0, 2.0, 1e9 - 1, 1e9], None),   # computed on demand: no list of 1e9 times
+])
+def test_output_schedule(t_end, every, dt, times, steps):
+    from sphsim.simulation import OutputSchedule
+
+    schedule = OutputSchedule(t_end, every)
+    shown = range(schedule.count) if schedule.count <= 4 else [0, 1, schedule.count - 2, schedule.count - 1]
+    got = [schedule.time(k) for k in shown][: len(times)]
+    np.testing.assert_allclose(got, times, rtol=1e-12)
+    if steps is not None:
+        assert schedule.steps(dt) == steps
