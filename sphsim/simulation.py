@@ -23,7 +23,7 @@ _CELL_MARGIN = 1.0 + 1e-10
 
 
 COURANT = 0.3            # C in dt <= C h / c (Monaghan 1997)
-COURANT_WARN_FACTOR = 3.0   # warn past 0.9 h/c: measured on the collapse, 4x C still converged, 9x did not
+COURANT_WARN_FACTOR = 5.0   # measured on damped collapses: 4.4x the C = 0.3 limit still converged, 9x did not
 
 
 class SimulationError(RuntimeError):

@@ -164,3 +164,17 @@ def test_corrupt_or_missing_snapshot(cli_run, tmp_path, command):
     assert_refused(invoke(command, broken), "broken.h5")
     assert_refused(invoke(command, tmp_path / "absent.h5"), "absent.h5", "no such snapshot")
     assert not (tmp_path / "broken.png").exists()
+
+
+def test_a_fixed_dt_far_above_the_courant_limit_is_reported_once(tmp_path):
+    # 1D, N = 400: h = 0.011, so dt = 0.04 is ~9x 0.3 h/c.
+    result = invoke("run", COLLAPSE, "--set", "dim=1", "--set", "particles.n=400",
+                    "--set", "time.t_end=0.4", "-o", tmp_path / "out", "--no-plot")
+    assert result.exit_code == 0, result.output
+    assert result.output.count("Warning: time.dt = 0.04 is") == 1
+    assert "Courant limit 0.3 h/c = 0.0044" in result.output
+
+
+def test_the_lecture_scene_runs_without_warnings(cli_run):
+    result, _ = cli_run
+    assert "Warning" not in result.output
