@@ -94,21 +94,26 @@ def _check_output_dir(out, overwrite):
 
 
 def _run_with_progress(sim, out):
-    stream = sys.stderr
+    """Run with a progress bar on a terminal: simulated time and steps/s."""
     warn = lambda message: click.echo(f"\nWarning: {message}", err=True)
-    if not stream.isatty():
+    if not sys.stderr.isatty():
         return sim.run(out, warn=warn)
-    started = time.perf_counter()
+    started, t_end, shown = time.perf_counter(), sim.scene.time.t_end, [0]
 
     def show(s):
         if s is None:
             return ""
         rate = s.step / max(time.perf_counter() - started, 1e-9)
-        return f"t = {s.time:8.3f} / {s.scene.time.t_end:g}   {rate:7.0f} steps/s"
+        return f"t = {s.time:8.3f} / {t_end:g}   {rate:7.0f} steps/s"
 
-    with click.progressbar(length=sim.n_steps, label="running", item_show_func=show,
-                           show_eta=True, file=stream) as bar:
-        return sim.run(out, on_step=lambda s: bar.update(1, s), warn=warn)
+    def on_step(s):
+        done = int(1000 * s.time / t_end)
+        bar.update(done - shown[0], s)
+        shown[0] = done
+
+    with click.progressbar(length=1000, label="running", item_show_func=show, show_eta=True,
+                           file=sys.stderr) as bar:
+        return sim.run(out, on_step=on_step, warn=warn)
 
 
 def _report(sim, out, summary, no_plot):

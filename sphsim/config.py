@@ -102,10 +102,36 @@ class StarConfig:
 
 
 @dataclass(frozen=True)
+class StarSpec:
+    """One star of a collision: particle count, mass, radius, seed, optional relaxed snapshot."""
+    n: int = option(100, as_int, at_least_one)
+    mass: float = option(1.0, as_float, positive)
+    radius: float = option(0.5, as_float, positive)
+    seed: int = option(0, as_int, non_negative)
+    relaxed: str = option("", as_str)
+
+
+@dataclass(frozen=True)
+class CollisionConfig:
+    separation: float = option(1.5, as_float, positive)
+    speed: float = option(0.5, as_float, non_negative)
+    impact_parameter: float = option(0.0, as_float)
+    relax_time: float = option(10.0, as_float, positive)
+    relax_nu: float = option(1.0, as_float, positive)
+
+
+@dataclass(frozen=True)
 class EosConfig:
     kind: str = option("polytropic", as_str)
     k: float = option(0.1, as_float, positive)
     n: float = option(1.0, as_float, positive)
+    gamma: object = option(AUTO, as_float_or_auto, lambda g: None if g == AUTO or g > 1 else "must be > 1")
+
+
+@dataclass(frozen=True)
+class ViscosityConfig:
+    alpha: float = option(1.0, as_float, non_negative)
+    beta: float = option(2.0, as_float, non_negative)
 
 
 @dataclass(frozen=True)
@@ -127,7 +153,9 @@ class KernelConfig:
 @dataclass(frozen=True)
 class TimeConfig:
     t_end: float = option(20.0, as_float, positive)
-    dt: float = option(0.04, as_float, positive)
+    dt: object = option(0.04, as_float_or_auto, positive)
+    cfl: float = option(0.3, as_float, positive)
+    force_factor: float = option(0.25, as_float, positive)
 
 
 @dataclass(frozen=True)
@@ -146,9 +174,13 @@ class Scene:
     eos: EosConfig = EosConfig()
     toy_gravity: ToyGravityConfig = ToyGravityConfig()
     damping: DampingConfig = DampingConfig()
+    viscosity: ViscosityConfig = ViscosityConfig()
     kernel: KernelConfig = KernelConfig()
     time: TimeConfig = TimeConfig()
     output: OutputConfig = OutputConfig()
+    star1: StarSpec = StarSpec(n=400, mass=4.0, radius=0.75, seed=1)
+    star2: StarSpec = StarSpec(n=100, mass=1.0, radius=0.5, seed=2)
+    collision: CollisionConfig = CollisionConfig()
 
 
 def _key(f):
@@ -180,7 +212,8 @@ def _unknown(prefix, name, section_keys):
     return ConfigError(f"{path}: unknown key{hint}")
 
 
-def _build(cls, data, prefix):
+def _build(cls, data, prefix, default=None):
+    """An instance of cls from `data`, keys it omits taken from `default` (or the field defaults)."""
     if not isinstance(data, dict):
         raise ConfigError(f"{prefix.rstrip('.') or 'scene'}: expected a mapping of keys")
     known = {_key(f): f for f in fields(cls)}
@@ -191,9 +224,11 @@ def _build(cls, data, prefix):
     for name, f in known.items():
         path = prefix + name
         if is_dataclass(f.type):
-            values[f.name] = _build(f.type, data.get(name, {}), path + ".")
+            values[f.name] = _build(f.type, data.get(name, {}), path + ".", f.default)
         elif name in data:
             values[f.name] = _coerce(path, data[name], f.metadata)
+        elif default is not None:
+            values[f.name] = getattr(default, f.name)
     return cls(**values)
 
 
@@ -257,7 +292,33 @@ def scene_from_dict(data):
     """Validated Scene from a raw dict; the registries decide which names exist."""
     scene = _build(Scene, data, "")
     _check_names(scene)
+    _check_sections(scene, data)
+    _check_consistency(scene)
     return scene
+
+
+def foreign_sections(scene):
+    """The sections of other scenes, which this scene ignores."""
+    from sphsim import scenes
+
+    return tuple(set(scenes.ALL_SECTIONS) - set(scenes.scene_module(scene.scene).SECTIONS))
+
+
+def _check_sections(scene, data):
+    """A section that belongs to another scene would be silently ignored: refuse it."""
+    from sphsim import scenes
+
+    foreign = foreign_sections(scene)
+    for name in data:
+        if name in foreign:
+            used = ", ".join(scenes.scene_module(scene.scene).SECTIONS)
+            raise ConfigError(f"{name}: not used by scene '{scene.scene}' (it uses {used})")
+
+
+def _check_consistency(scene):
+    if "energy" in scene.effects and scene.eos.kind != "ideal_gas":
+        raise ConfigError("effects: 'energy' evolves u, which only eos.kind: ideal_gas reads "
+                          f"(got eos.kind: {scene.eos.kind})")
 
 
 def load_scene(path, overrides=()):
@@ -287,11 +348,13 @@ def _check_name(path, name, registry):
         raise ConfigError(f"{path}: unknown name {name!r}{hint} (known: {', '.join(registry)})")
 
 
-def flatten(obj, prefix=""):
-    """{dotted key: value} of a Scene (tuples become lists)."""
+def flatten(obj, prefix="", skip=()):
+    """{dotted key: value} of a Scene (tuples become lists), leaving out the sections in skip."""
     out = {}
     for f in fields(obj):
         value, path = getattr(obj, f.name), prefix + _key(f)
+        if path in skip:
+            continue
         if is_dataclass(value):
             out.update(flatten(value, path + "."))
         else:

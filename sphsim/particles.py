@@ -19,6 +19,7 @@ class Particles(NamedTuple):
     u: np.ndarray      # (N,) specific internal energy
     cs: np.ndarray     # (N,) sound speed
     dudt: np.ndarray   # (N,) du/dt
+    vsig: np.ndarray   # (N,) largest signal speed to a neighbour (Courant step)
     h: np.ndarray      # (N,) smoothing length
     ids: np.ndarray    # (N,) int64 particle IDs, follow particles through every re-ordering
 
@@ -34,7 +35,7 @@ def new_particles(x, v, m, h, u=None, ids=None):
         m=np.ascontiguousarray(m, dtype=np.float64),
         rho=zeros(), P=zeros(),
         u=zeros() if u is None else np.array(u, dtype=np.float64),
-        cs=zeros(), dudt=zeros(),
+        cs=zeros(), dudt=zeros(), vsig=zeros(),
         h=np.broadcast_to(np.asarray(h, dtype=np.float64), (n,)).copy(),
         ids=np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, dtype=np.int64),
     )

@@ -16,7 +16,7 @@ from sphsim.analytic import profile_l1_error, toy_star_density  # noqa: E402
 
 def exact_star(parameters):
     """(lambda, k, n, R) of the exact star a snapshot's parameters describe, or None."""
-    keys = ("toy_gravity.lambda", "eos.k", "eos.n", "star.equilibrium_radius")
+    keys = ("exact.lambda", "exact.k", "exact.n", "exact.radius")
     if not all(isinstance(parameters.get(k), (int, float)) for k in keys):
         return None
     return tuple(float(parameters[k]) for k in keys)

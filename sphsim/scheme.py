@@ -72,21 +72,24 @@ def equation_of_state(S, prm):
 _ACCELERATIONS = '''
 @jit(parallel=True)
 def accelerations(S, cell_of, rows, h, wnorm, gnorm, cut2{prm_args}):
-    """dv/dt and du/dt of every particle: the sum of the scene's terms (gather form)."""
+    """dv/dt, du/dt and signal speed of every particle from the scene's terms (gather form)."""
     x = S.x
     a = S.a
     dudt = S.dudt
+    vsig = S.vsig
     hinv = 1.0 / h
     for i in prange(x.shape[1]):
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
         du = 0.0
+        vs = 0.0
 {pair_block}{particle_block}
         a[0, i] = a0
         a[1, i] = a1
         a[2, i] = a2
         dudt[i] = du
+        vsig[i] = vs
 '''
 
 _PAIR_BLOCK = '''\
@@ -103,7 +106,8 @@ _PAIR_BLOCK = '''\
 {calls}
 '''
 
-_ACCUMULATE = "t = {fn}({args}); a0 += t[0]; a1 += t[1]; a2 += t[2]; du += t[3]"
+_ACCUMULATE = ("t = {fn}({args}); a0 += t[0]; a1 += t[1]; a2 += t[2]; du += t[3]; "
+               "vs = max(vs, t[4])")
 
 
 def _lines(template, dim, indent):

@@ -1,4 +1,4 @@
-"""Simulation: particles, the scene's effects, the leapfrog integrator and the writers."""
+"""Simulation: a scene's particles and forces, the run loop, snapshots and diagnostics."""
 import csv
 import math
 import time as clock
@@ -6,75 +6,22 @@ from pathlib import Path
 
 import numpy as np
 
-from sphsim import io, kernels, physics
-from sphsim.config import flatten
-from sphsim.neighbours.cell_list import build_cells
-from sphsim.particles import permute
+from sphsim import io
+from sphsim.config import AUTO, flatten, foreign_sections
+from sphsim.forces import Forces
+from sphsim.integrators import courant_dt, force_dt, leapfrog_step
 from sphsim.scenes import scene_module
-from sphsim.scheme import load_scheme_module
 
 DIAGNOSTICS = ["step", "time", "dt", "kinetic_energy", "internal_energy", "potential_energy",
                "total_energy", "momentum_x", "momentum_y", "momentum_z", "angular_momentum_z",
                "max_speed", "min_density", "max_density"]
 
-# Cells are a hair wider than the kernel support so that rounding in (x - x_min)/size can never
-# put two particles closer than the support into non-adjacent cells.
-_CELL_MARGIN = 1.0 + 1e-10
-
-
-COURANT = 0.3            # C in dt <= C h / c (Monaghan 1997)
-COURANT_WARN_FACTOR = 5.0   # measured on damped collapses: 4.4x the C = 0.3 limit still converged, 9x did not
+# Warn past 5x the Courant step: measured on damped collapses, 4.4x still converged, 9x did not.
+COURANT_WARN_FACTOR = 5.0
 
 
 class SimulationError(RuntimeError):
     """A run that cannot go on (a non-finite value); the message says where and when."""
-
-
-class Forces:
-    """Evaluates density, pressure and accelerations with exactly the scene's effects."""
-
-    def __init__(self, scene, derived):
-        kmod = kernels.kernel_module(scene.kernel.kind)
-        effects = [physics.effect_module(name) for name in scene.effects]
-        self.needs_eos = any(mod.NEEDS_EOS for mod in effects)
-        eos_name = scene.eos.kind if self.needs_eos else None
-        self.module = load_scheme_module(scene.kernel.kind, scene.dim, scene.effects, eos_name)
-        self.params = tuple(mod.params(scene, derived) for mod in effects)
-        self.potentials = [(mod.potential_energy, prm) for mod, prm in zip(effects, self.params)
-                           if hasattr(mod, "potential_energy")]
-        self.eos_params = physics.eos_module(eos_name).params(scene, derived) if eos_name else None
-        self.dim, self.h = scene.dim, derived.h
-        self.cut = kmod.SUPPORT * derived.h
-        sigma = kmod.SIGMA[scene.dim - 1]
-        self.wnorm = sigma / derived.h**scene.dim
-        self.gnorm = sigma / derived.h ** (scene.dim + 2)
-
-    def __call__(self, S):
-        """(S re-ordered by cell with rho, P, u, cs, a, dudt filled in, the order used)."""
-        cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
-        S = permute(S, cells.order)
-        geometry = (cells.cell_of, cells.rows, self.h)
-        self.module.density(S, *geometry, self.wnorm, self.cut**2)
-        if self.needs_eos:
-            self.module.equation_of_state(S, self.eos_params)
-        self.module.accelerations(S, *geometry, self.wnorm, self.gnorm, self.cut**2, *self.params)
-        return S, cells.order
-
-    def potential_energy(self, S):
-        return sum(energy(S, prm) for energy, prm in self.potentials)
-
-
-def leapfrog_step(S, dt, forces):
-    """Kick-drift-kick (symplectic for position-only forces).
-
-    Velocity-dependent terms (damping) see the predicted v_{n+1} = v_{n+1/2} + a_n dt/2.
-    """
-    v_half = S.v + 0.5 * dt * S.a
-    S.x[:] += dt * v_half
-    S.v[:] = v_half + 0.5 * dt * S.a
-    S, order = forces(S)
-    S.v[:] = v_half[:, order] + 0.5 * dt * S.a
-    return S
 
 
 def diagnostics(S, forces):
@@ -95,7 +42,7 @@ def diagnostics(S, forces):
 def check_finite(S, step, t):
     """Raise SimulationError naming step, time, quantity and particle at the first NaN/Inf."""
     for name, arr in (("position", S.x), ("velocity", S.v), ("density", S.rho),
-                      ("acceleration", S.a)):
+                      ("acceleration", S.a), ("internal energy", S.u)):
         bad = ~np.isfinite(arr)
         if bad.any():
             index = np.argwhere(bad)[0][-1]
@@ -119,60 +66,84 @@ class OutputSchedule:
         return (k + 1) * self.every if k < self.interior else self.t_end
 
     def steps(self, dt):
-        """Steps of size dt it takes, each interval's last one shortened (for progress bars)."""
+        """Steps of size dt it takes, each interval's last one shortened."""
         per = lambda length: max(1, math.ceil(length / dt - 1e-9))
         return self.interior * per(self.every) + per(self.t_end - self.interior * self.every)
 
 
 class Simulation:
-    """A scene ready to run: build with Simulation(scene), then run(output_dir)."""
+    """A scene ready to run: build with Simulation(scene), then run(output_dir) or advance()."""
 
     def __init__(self, scene):
         self.scene = scene
-        self.derived = scene_module(scene.scene).derive(scene)
+        module = scene_module(scene.scene)
+        self.derived = module.derive(scene)
         self.forces = Forces(scene, self.derived)
-        self.state, _ = self.forces(scene_module(scene.scene).initial_state(scene, self.derived))
+        state, self.extra_outputs = module.initial_state(scene, self.derived)
+        self.state, _ = self.forces(state)
+        if scene.eos.kind == "ideal_gas" and not self.state.u.any():
+            # Start an adiabatic gas on its polytrope: u = n k rho^(1/n).
+            self.state.u[:] = scene.eos.n * scene.eos.k * self.state.rho ** (1.0 / scene.eos.n)
+            self.state, _ = self.forces(self.state)
         self.step, self.time = 0, 0.0
         self.last_snapshot_time = None
         self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
         self._segment, self._segment_start, self._steps_in_segment = 0, 0.0, 0
-        self.n_steps = self.outputs.steps(scene.time.dt)
+
+    @property
+    def adaptive(self):
+        return self.scene.time.dt == AUTO
+
+    @property
+    def finished(self):
+        return self._segment >= self.outputs.count
 
     def parameters(self):
         """The fully resolved scene: every key, with derived values in place of 'auto'."""
-        params = flatten(self.scene)
-        params.update({"toy_gravity.lambda": self.derived.lam, "kernel.h": self.derived.h,
-                       "kernel.h_rule": str(self.scene.kernel.h),
-                       "toy_gravity.lambda_rule": str(self.scene.toy_gravity.lam),
-                       "particles.mass": self.derived.particle_mass,
-                       "star.equilibrium_radius": self.derived.radius})
+        d = self.derived
+        params = flatten(self.scene, skip=foreign_sections(self.scene))
+        params.update({"toy_gravity.lambda": d.lam, "toy_gravity.lambda_rule": str(self.scene.toy_gravity.lam),
+                       "kernel.h": d.h, "kernel.h_rule": str(self.scene.kernel.h),
+                       "exact.lambda": d.lam, "exact.radius": d.radius, "exact.mass": d.mass,
+                       "exact.k": self.scene.eos.k, "exact.n": self.scene.eos.n})
+        params.update(d.extra)
         return params
 
     def courant_dt(self):
-        """C h / max(c): the largest stable step for the sound speed now (inf without pressure)."""
-        c_max = float(self.state.cs.max()) if self.state.cs.size else 0.0
-        return COURANT * self.derived.h / c_max if c_max > 0 else math.inf
+        return courant_dt(self.state, self.derived.h, self.scene.time.cfl)
+
+    def next_dt(self):
+        """The scene's fixed dt, or with time.dt: auto the Courant and force criteria."""
+        if not self.adaptive:
+            return self.scene.time.dt
+        dt = min(self.courant_dt(), force_dt(self.state, self.derived.h, self.scene.time.force_factor))
+        return min(dt, self.outputs.every)
 
     def courant_warning(self):
-        """A message when the fixed dt exceeds the Courant limit by COURANT_WARN_FACTOR, else None."""
-        limit, dt = self.courant_dt(), self.scene.time.dt
+        """A message when a fixed dt exceeds the Courant step by COURANT_WARN_FACTOR, else None."""
+        if self.adaptive:
+            return None
+        limit, dt, cfl = self.courant_dt(), self.scene.time.dt, self.scene.time.cfl
         if dt <= COURANT_WARN_FACTOR * limit:
             return None
-        return (f"time.dt = {dt:g} is {dt / limit:.1f}x the Courant limit 0.3 h/c = {limit:.3g} "
-                f"at step {self.step}, t = {self.time:.4g}: the run may go unstable or lose accuracy; "
-                f"set time.dt <= {limit:.2g}")
+        return (f"time.dt = {dt:g} is {dt / limit:.1f}x the Courant limit {cfl:g} h/v_sig = "
+                f"{limit:.3g} at step {self.step}, t = {self.time:.4g}: the run may go unstable "
+                f"or lose accuracy; set time.dt <= {limit:.2g} or time.dt: auto")
 
     def advance(self):
-        """One step of the scene's dt; (dt taken, whether it landed on an output time).
+        """One step; returns (dt taken, whether it landed on an output time).
 
         A step that would pass the next output time is shortened to land on it, so snapshots
-        are exactly at multiples of output.every and the last at t_end. Times are counted from
-        the last output time, so they do not accumulate round-off.
+        are exactly at multiples of output.every and the last at t_end. Fixed-dt times are
+        counted from the last output time, so they do not accumulate round-off.
         """
         if self.finished:
             raise SimulationError(f"the run already reached t_end = {self.scene.time.t_end:g}")
-        dt, t_out = self.scene.time.dt, self.outputs.time(self._segment)
-        t_next = self._segment_start + (self._steps_in_segment + 1) * dt
+        dt, t_out = self.next_dt(), self.outputs.time(self._segment)
+        if self.adaptive:
+            t_next = self.time + dt
+        else:
+            t_next = self._segment_start + (self._steps_in_segment + 1) * dt
         lands = t_next >= t_out - 1e-9 * dt
         if lands:
             t_next = t_out
@@ -187,21 +158,21 @@ class Simulation:
         check_finite(self.state, self.step, self.time)
         return step_dt, lands
 
-    @property
-    def finished(self):
-        return self._segment >= self.outputs.count
-
-    def _snapshot(self, writer):
-        writer.snapshot(self.state, self.time, self.step)
-        self.last_snapshot_time = self.time
+    def run_to_end(self):
+        """Advance to t_end without writing anything (relaxations, tests)."""
+        while not self.finished:
+            self.advance()
+        return self.state
 
     def run(self, output_dir, on_step=None, warn=None):
         """Run to t_end writing snapshots and diagnostics.csv into output_dir; returns a summary.
 
-        warn(message) is called once if the fixed time step breaks the Courant condition.
+        warn(message) is called once if a fixed time step breaks the Courant condition.
         """
         out = Path(output_dir)
         out.mkdir(parents=True, exist_ok=True)
+        for name, (S, params) in self.extra_outputs.items():
+            io.write_snapshot(out / name, S, params["time.t_end"], 0, self.scene.dim, params)
         writer = RunWriter(out, self.parameters(), self.scene.dim)
         started, warned = clock.perf_counter(), warn is None
         with writer:
@@ -219,6 +190,10 @@ class Simulation:
                     on_step(self)
         return dict(steps=self.step, wall=clock.perf_counter() - started,
                     snapshots=writer.snapshots, diagnostics=writer.csv_path)
+
+    def _snapshot(self, writer):
+        writer.snapshot(self.state, self.time, self.step)
+        self.last_snapshot_time = self.time
 
 
 class RunWriter:

@@ -113,7 +113,10 @@ BAD_SETS = [
     (["time.dt=yes"], ["time.dt", "a number"]),
     (["kernel.kind=cubic"], ["kernel.kind", "did you mean 'cubic_spline'"]),
     (["kernel.h=big"], ["kernel.h", "'auto'"]),
-    (["effects=[pressure, viscosity]"], ["effects", "viscosity"]),
+    (["effects=[pressure, viscosty]"], ["effects", "did you mean 'viscosity'"]),
+    (["effects=[pressure, energy]"], ["effects", "ideal_gas"]),
+    (["star1.n=5"], ["star1", "not used by scene 'toy_star'"]),
+    (["time.dt=-1"], ["time.dt", "> 0"]),
     (["dim=4"], ["dim", "one of 1, 2, 3"]),
     (["eos.k=nan"], ["eos.k", "finite"]),
     (["particles.n"], ["--set", "KEY=VALUE"]),
@@ -167,12 +170,12 @@ def test_corrupt_or_missing_snapshot(cli_run, tmp_path, command):
 
 
 def test_a_fixed_dt_far_above_the_courant_limit_is_reported_once(tmp_path):
-    # 1D, N = 400: h = 0.011, so dt = 0.04 is ~9x 0.3 h/c.
+    # 1D, N = 400: h = 0.011, so dt = 0.04 is ~9x 0.3 h/c (v_sig = c without flow).
     result = invoke("run", COLLAPSE, "--set", "dim=1", "--set", "particles.n=400",
                     "--set", "time.t_end=0.4", "-o", tmp_path / "out", "--no-plot")
     assert result.exit_code == 0, result.output
     assert result.output.count("Warning: time.dt = 0.04 is") == 1
-    assert "Courant limit 0.3 h/c = 0.0044" in result.output
+    assert "is 9.0x the Courant limit 0.3 h/v_sig = 0.0044" in result.output
 
 
 def test_the_lecture_scene_runs_without_warnings(cli_run):

@@ -4,8 +4,8 @@ import math
 import pytest
 
 from sphsim.analytic import toy_star_lambda, toy_star_radius
-from sphsim.config import (ConfigError, apply_overrides, dotted_keys, flatten, load_scene,
-                           scene_from_dict)
+from sphsim.config import (ConfigError, apply_overrides, dotted_keys, flatten, foreign_sections,
+                           load_scene, scene_from_dict)
 from sphsim.scenes.toy_star import auto_smoothing_length, derive
 
 from conftest import CONFIGS
@@ -58,7 +58,7 @@ def test_overrides_parse_values_as_yaml_and_nest():
 
 def test_flatten_round_trips_through_the_schema():
     sc = scene_from_dict({"dim": 3, "kernel": {"kind": "lucy", "h": 0.2}})
-    flat = flatten(sc)
+    flat = flatten(sc, skip=foreign_sections(sc))
     nested = {}
     for key, value in flat.items():
         node = nested

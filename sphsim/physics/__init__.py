@@ -7,9 +7,13 @@ An effect module defines
                  named uniquely: numba's parallel lowering confuses same-named NamedTuple classes
   params(scene, derived) -> Params
   term           jitted; pair: term(i, j, dx, dy, dz, w, F, h, S, prm), particle: term(i, S, prm).
-                 It returns (ax, ay, az, du): contributions to dv_i/dt and du_i/dt. Terms are pure:
-                 the loop driver does all writing. grad_i W_ij = F (dx, dy, dz), dx = x_i - x_j.
-  potential_energy(S, prm)   optional: its share of the diagnostics' potential energy.
+                 It returns (ax, ay, az, du, vsig): contributions to dv_i/dt and du_i/dt, and the
+                 signal speed the term implies (its largest over j sets the Courant step; 0 if
+                 none). Terms are pure: the loop driver does all writing.
+                 grad_i W_ij = F (dx, dy, dz), dx = x_i - x_j.
+  EVOLVES_U      optional, True when the integrator must evolve u with du/dt (energy equation)
+  prepare(S, prm) -> prm    optional: refreshes parameters before each force evaluation.
+  potential_energy(S, prm)  optional: its share of the diagnostics' potential energy.
 An effect a scene does not name is never imported into the generated loops, so it is neither
 compiled nor run (see sphsim/scheme.py).
 """
@@ -19,10 +23,14 @@ EFFECTS = {
     "pressure": "sphsim.physics.pressure",
     "toy_gravity": "sphsim.physics.toy_gravity",
     "damping": "sphsim.physics.damping",
+    "mutual_gravity": "sphsim.physics.mutual_gravity",
+    "viscosity": "sphsim.physics.viscosity",
+    "energy": "sphsim.physics.energy",
 }
 
 EOS = {
     "polytropic": "sphsim.physics.polytropic",
+    "ideal_gas": "sphsim.physics.ideal_gas",
 }
 
 

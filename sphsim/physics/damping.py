@@ -18,4 +18,4 @@ def params(scene, derived):
 @jit_term
 def term(i, S, prm):
     """-nu v_i; adds to dv_i/dt."""
-    return -prm.nu * S.v[0, i], -prm.nu * S.v[1, i], -prm.nu * S.v[2, i], 0.0
+    return -prm.nu * S.v[0, i], -prm.nu * S.v[1, i], -prm.nu * S.v[2, i], 0.0, 0.0

@@ -24,7 +24,7 @@ def params(scene, derived):
 @jit_term
 def term(i, S, prm):
     """-lambda x_i; adds to dv_i/dt."""
-    return -prm.lam * S.x[0, i], -prm.lam * S.x[1, i], -prm.lam * S.x[2, i], 0.0
+    return -prm.lam * S.x[0, i], -prm.lam * S.x[1, i], -prm.lam * S.x[2, i], 0.0, 0.0
 
 
 def potential_energy(S, prm):

@@ -1,13 +1,19 @@
 """Initial conditions, by the name a scene gives in `scene`.
 
-A scene module defines derive(scene) -> Derived (values the config leaves implicit: lambda,
-particle mass, smoothing length) and initial_state(scene, derived) -> Particles.
+A scene module defines
+  SECTIONS                     the config sections only it reads (others' are refused)
+  derive(scene) -> Derived     values the config leaves implicit (lambda, smoothing length, ...)
+  initial_state(scene, derived) -> (Particles, {file name: (Particles, parameters)})
+                               the start state, and extra snapshots to save with the run
 """
 import importlib
 
 SCENES = {
     "toy_star": "sphsim.scenes.toy_star",
+    "collision": "sphsim.scenes.collision",
 }
+
+ALL_SECTIONS = ("particles", "star", "star1", "star2", "collision")
 
 
 def scene_module(name):

@@ -4,7 +4,7 @@ Particles are placed uniformly at random in a segment, disc or ball of radius R,
 mass M/N, at rest. The star settles (with damping) into the exact polytrope under -lambda x.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,12 +18,16 @@ from sphsim.particles import new_particles
 NEIGHBOURS_WITHIN_2H = 1000.0 * (0.08 / 0.75) ** 2
 
 
+SECTIONS = ("particles", "star")
+
+
 @dataclass(frozen=True)
 class Derived:
-    lam: float             # toy-gravity constant actually used
-    particle_mass: float   # M / N
-    h: float               # smoothing length actually used
-    radius: float          # equilibrium radius of the exact star under lam
+    lam: float      # toy-gravity constant actually used
+    h: float        # smoothing length actually used
+    mass: float     # mass of the exact star the run settles into
+    radius: float   # its equilibrium radius under lam
+    extra: dict = field(default_factory=dict)   # more resolved values for /Parameters
 
 
 def auto_smoothing_length(radius, n, dim):
@@ -39,8 +43,10 @@ def derive(scene):
     h = scene.kernel.h
     if h == AUTO:
         h = auto_smoothing_length(star.radius, scene.particles.n, d)
-    return Derived(lam=float(lam), particle_mass=star.mass / scene.particles.n, h=float(h),
-                   radius=toy_star_radius(star.mass, lam, eos.k, eos.n, d))
+    return Derived(lam=float(lam), h=float(h), mass=star.mass,
+                   radius=toy_star_radius(star.mass, lam, eos.k, eos.n, d),
+                   extra={"particles.mass": star.mass / scene.particles.n,
+                          "star.equilibrium_radius": toy_star_radius(star.mass, lam, eos.k, eos.n, d)})
 
 
 def random_in_ball(rng, n, dim, radius):
@@ -56,4 +62,4 @@ def initial_state(scene, derived):
     n = scene.particles.n
     rng = np.random.default_rng(scene.particles.seed)
     x = random_in_ball(rng, n, scene.dim, scene.star.radius)
-    return new_particles(x, np.zeros((3, n)), np.full(n, derived.particle_mass), derived.h)
+    return new_particles(x, np.zeros((3, n)), np.full(n, scene.star.mass / n), derived.h), {}

@@ -1,0 +1,46 @@
+"""Forces: density, equation of state and accelerations with exactly the scene's effects."""
+from sphsim import kernels, physics
+from sphsim.neighbours.cell_list import build_cells
+from sphsim.particles import permute
+from sphsim.scheme import load_scheme_module
+
+# Cells are a hair wider than the kernel support so that rounding in (x - x_min)/size can never
+# put two particles closer than the support into non-adjacent cells.
+_CELL_MARGIN = 1.0 + 1e-10
+
+
+class Forces:
+    """Callable: S -> (S re-ordered by cell with rho, P, u, cs, a, dudt, vsig filled in, order)."""
+
+    def __init__(self, scene, derived):
+        kmod = kernels.kernel_module(scene.kernel.kind)
+        effects = [physics.effect_module(name) for name in scene.effects]
+        self.needs_eos = any(mod.NEEDS_EOS for mod in effects)
+        self.evolves_u = any(getattr(mod, "EVOLVES_U", False) for mod in effects)
+        eos_name = scene.eos.kind if self.needs_eos else None
+        self.module = load_scheme_module(scene.kernel.kind, scene.dim, scene.effects, eos_name)
+        self.params = [mod.params(scene, derived) for mod in effects]
+        self._prepares = [(n, mod.prepare) for n, mod in enumerate(effects) if hasattr(mod, "prepare")]
+        self._potentials = [(mod.potential_energy, n) for n, mod in enumerate(effects)
+                            if hasattr(mod, "potential_energy")]
+        self.eos_params = physics.eos_module(eos_name).params(scene, derived) if eos_name else None
+        self.dim, self.h = scene.dim, derived.h
+        self.cut = kmod.SUPPORT * derived.h
+        sigma = kmod.SIGMA[scene.dim - 1]
+        self.wnorm = sigma / derived.h**scene.dim
+        self.gnorm = sigma / derived.h ** (scene.dim + 2)
+
+    def __call__(self, S):
+        cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
+        S = permute(S, cells.order)
+        geometry = (cells.cell_of, cells.rows, self.h)
+        self.module.density(S, *geometry, self.wnorm, self.cut**2)
+        if self.needs_eos:
+            self.module.equation_of_state(S, self.eos_params)
+        for n, prepare in self._prepares:
+            self.params[n] = prepare(S, self.params[n])
+        self.module.accelerations(S, *geometry, self.wnorm, self.gnorm, self.cut**2, *self.params)
+        return S, cells.order
+
+    def potential_energy(self, S):
+        return sum(energy(S, self.params[n]) for energy, n in self._potentials)

@@ -1,0 +1,29 @@
+"""Thermal energy equation du_i/dt = (P_i/rho_i^2) sum_j m_j v_ij . grad_i W_ij (Monaghan 2005).
+
+With it the integrator evolves u, and an ideal-gas EOS (P = (gamma - 1) rho u) reads it, so
+compression heats the gas and total energy (kinetic + internal + potential) is conserved.
+"""
+from typing import NamedTuple
+
+from sphsim._jit import jit_term
+
+STAGE = "pair"
+NEEDS_EOS = True
+EVOLVES_U = True
+
+
+class EnergyParams(NamedTuple):
+    scale: float   # 1.0; a field so the tuple has a numba type
+
+
+def params(scene, derived):
+    return EnergyParams(scale=1.0)
+
+
+@jit_term
+def term(i, j, dx, dy, dz, w, F, h, S, prm):
+    """(P_i/rho_i^2) m_j v_ij . grad_i W_ij; adds to du_i/dt."""
+    vr = ((S.v[0, i] - S.v[0, j]) * dx + (S.v[1, i] - S.v[1, j]) * dy
+          + (S.v[2, i] - S.v[2, j]) * dz)
+    rho_i = S.rho[i]
+    return 0.0, 0.0, 0.0, prm.scale * S.P[i] / (rho_i * rho_i) * S.m[j] * vr * F, 0.0

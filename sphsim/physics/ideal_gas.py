@@ -1,0 +1,29 @@
+"""Ideal-gas equation of state P = (gamma - 1) rho u, with u evolved by the energy equation.
+
+With gamma = 1 + 1/n and u = n k rho^(1/n) it gives the polytrope's pressure k rho^(1 + 1/n),
+which is how a relaxed polytropic star starts an adiabatic run.
+"""
+import math
+from typing import NamedTuple
+
+from sphsim._jit import jit_term
+
+
+class IdealGasParams(NamedTuple):
+    gamma: float
+
+
+def params(scene, derived):
+    return IdealGasParams(gamma=gamma_of(scene))
+
+
+def gamma_of(scene):
+    return 1.0 + 1.0 / scene.eos.n if scene.eos.gamma == "auto" else scene.eos.gamma
+
+
+@jit_term
+def eos(i, S, prm):
+    """(P, u, c) of particle i from its density and internal energy."""
+    u = S.u[i]
+    p = (prm.gamma - 1.0) * S.rho[i] * u
+    return p, u, math.sqrt(prm.gamma * (prm.gamma - 1.0) * max(u, 0.0))

@@ -1,0 +1,49 @@
+"""The lecture's mutual toy gravity Phi = (lambda/4) sum_i sum_j m_i m_j |x_i - x_j|^2.
+
+Every particle is pulled to the centre of mass X of the whole system: a_i = -lambda (x_i - X),
+with the total mass folded into lambda as in toy_gravity. The pull sums to zero and is central
+about X, so with nu = 0 total momentum and angular momentum are conserved. X is refreshed
+before every force evaluation (prepare).
+"""
+from typing import NamedTuple
+
+import numpy as np
+
+from sphsim._jit import jit_term
+
+STAGE = "particle"
+NEEDS_EOS = False
+
+
+class MutualGravityParams(NamedTuple):
+    lam: float
+    cx: float
+    cy: float
+    cz: float
+
+
+def params(scene, derived):
+    return MutualGravityParams(lam=derived.lam, cx=0.0, cy=0.0, cz=0.0)
+
+
+def centre_of_mass(S):
+    return (S.m * S.x).sum(axis=1) / S.m.sum()
+
+
+def prepare(S, prm):
+    """prm with the current centre of mass."""
+    cx, cy, cz = centre_of_mass(S)
+    return prm._replace(cx=float(cx), cy=float(cy), cz=float(cz))
+
+
+@jit_term
+def term(i, S, prm):
+    """-lambda (x_i - X); adds to dv_i/dt."""
+    return (-prm.lam * (S.x[0, i] - prm.cx), -prm.lam * (S.x[1, i] - prm.cy),
+            -prm.lam * (S.x[2, i] - prm.cz), 0.0, 0.0)
+
+
+def potential_energy(S, prm):
+    """(lambda/2) sum_i m_i |x_i - X|^2, equal to Phi with the total mass folded into lambda."""
+    d = S.x - centre_of_mass(S)[:, None]
+    return 0.5 * prm.lam * float(np.sum(S.m * np.sum(d * d, axis=0)))
