@@ -30,16 +30,93 @@ def main():
     """sphsim: Smoothed Particle Hydrodynamics toy stars on the command line."""
 
 
+def run_options(fn):
+    """The options `run` and `collide` share."""
+    for decorator in reversed([
+        click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
+                     help="Override a config key by its dotted path, value parsed as YAML (repeatable)."),
+        click.option("--output", "-o", type=click.Path(file_okay=False), help="Output folder (output.dir)."),
+        click.option("--threads", type=click.IntRange(min=1), help="Numba threads (default: all cores)."),
+        click.option("--overwrite", is_flag=True, help="Replace a run already in the output folder."),
+        click.option("--no-plot", is_flag=True, help="Skip the end-of-run figure."),
+    ]):
+        fn = decorator(fn)
+    return fn
+
+
 @main.command()
 @click.argument("config", type=click.Path(dir_okay=False))
-@click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
-              help="Override a config key by its dotted path, value parsed as YAML (repeatable).")
-@click.option("--output", "-o", type=click.Path(file_okay=False), help="Output folder (output.dir).")
-@click.option("--threads", type=click.IntRange(min=1), help="Numba threads (default: all cores).")
-@click.option("--overwrite", is_flag=True, help="Replace a run already in the output folder.")
-@click.option("--no-plot", is_flag=True, help="Skip the end-of-run figure.")
-def run(config, overrides, output, threads, overwrite, no_plot):
+@run_options
+@click.option("--movie", is_flag=True, help="Also turn the snapshots into a movie.")
+def run(config, overrides, output, threads, overwrite, no_plot, movie):
     """Run the scene in CONFIG: snapshots, diagnostics.csv and a figure in the output folder."""
+    _run_scene(config, overrides, output, threads, overwrite, no_plot, movie)
+
+
+@main.command()
+@click.option("--n1", type=int, help="Particles in star 1 (star1.n).")
+@click.option("--n2", type=int, help="Particles in star 2 (star2.n).")
+@click.option("--m1", type=float, help="Mass of star 1 (star1.mass).")
+@click.option("--m2", type=float, help="Mass of star 2 (star2.mass).")
+@click.option("--r1", type=float, help="Radius of star 1 (star1.radius).")
+@click.option("--r2", type=float, help="Radius of star 2 (star2.radius).")
+@click.option("--separation", type=float, help="Distance between the centres at t = 0.")
+@click.option("--speed", type=float, help="Relative approach speed at t = 0.")
+@click.option("--impact-parameter", type=float, help="Offset across the line of approach.")
+@click.option("--t-end", type=float, help="End time (time.t_end).")
+@click.option("--from", "relaxed_from", type=click.Path(file_okay=False),
+              help="A previous collide run folder: reuse its relaxed stars instead of relaxing again.")
+@run_options
+@click.option("--no-movie", is_flag=True, help="Skip the movie.")
+def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, relaxed_from,
+            overrides, output, threads, overwrite, no_plot, no_movie):
+    """Two toy stars collide (the lecture's Simulation 2; defaults in configs/collide.yaml)."""
+    shortcuts = {"star1.n": n1, "star2.n": n2, "star1.mass": m1, "star2.mass": m2,
+                 "star1.radius": r1, "star2.radius": r2, "collision.separation": separation,
+                 "collision.speed": speed, "collision.impact_parameter": impact_parameter,
+                 "time.t_end": t_end}
+    sets = [f"{key}={value!r}" for key, value in shortcuts.items() if value is not None]
+    if relaxed_from is not None:
+        from sphsim.scenes.collision import RELAXED_FILES
+
+        folder = Path(relaxed_from)
+        for n, name in enumerate(RELAXED_FILES, start=1):
+            if not (folder / name).is_file():
+                raise InputError(f"--from: {folder} has no {name} (give the folder of a collide run)")
+            sets.append(f"star{n}.relaxed={folder / name}")
+    _run_scene(bundled_config("collide.yaml"), sets + list(overrides), output, threads, overwrite,
+               no_plot, not no_movie)
+
+
+@main.command()
+@click.argument("directory", type=click.Path(file_okay=False))
+@click.option("--output", "-o", type=click.Path(dir_okay=False), help="Movie path (default: DIR/movie.mp4 or .gif).")
+@click.option("--fps", type=click.IntRange(min=1), default=12, show_default=True)
+def movie(directory, output, fps):
+    """Turn the snapshots in DIRECTORY into an MP4 (with ffmpeg) or an animated GIF."""
+    click.echo(f"movie:       {_movie(Path(directory), output, fps)}")
+
+
+def _movie(directory, output=None, fps=12):
+    from sphsim.io import SnapshotError
+    from sphsim.movie import make_movie, snapshot_files
+
+    if not snapshot_files(directory):
+        raise InputError(f"{directory}: no snapshot_*.h5 files to make a movie of")
+    try:
+        return make_movie(directory, output, fps)
+    except SnapshotError as err:
+        raise InputError(str(err)) from None
+
+
+def bundled_config(name):
+    """Path of a scene file shipped with the package (sphsim/configs, also ./configs in the repo)."""
+    from importlib import resources
+
+    return str(resources.files("sphsim") / "configs" / name)
+
+
+def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie):
     from sphsim.simulation import SimulationError
 
     sim = _prepare(config, overrides, output, threads)
@@ -50,6 +127,8 @@ def run(config, overrides, output, threads, overwrite, no_plot):
     except SimulationError as err:
         raise RunFailed(f"{err}; snapshots up to t = {sim.last_snapshot_time:.6g} kept in {out}") from None
     _report(sim, out, summary, no_plot)
+    if movie:
+        click.echo(f"movie:       {_movie(out)}")
 
 
 def _prepare(config, overrides, output, threads):
@@ -73,6 +152,8 @@ def _prepare(config, overrides, output, threads):
         return Simulation(scene)
     except CellListError as err:
         raise InputError(f"initial state: {err}") from None
+    except ConfigError as err:   # found while building the initial state (a relaxed star's file)
+        raise InputError(str(err)) from None
 
 
 def _check_output_dir(out, overwrite):
@@ -89,7 +170,9 @@ def _check_output_dir(out, overwrite):
         probe.unlink()
     except OSError as err:
         raise InputError(f"output.dir: cannot write to {out} ({err.strerror})") from None
-    for path in old + [out / "diagnostics.csv", out / "final.png"]:
+    stale = [out / name for name in ("diagnostics.csv", "final.png", "movie.gif", "movie.mp4",
+                                      "relaxed_star1.h5", "relaxed_star2.h5")]
+    for path in old + stale:
         path.unlink(missing_ok=True)
 
 

@@ -71,6 +71,18 @@ class OutputSchedule:
         return self.interior * per(self.every) + per(self.t_end - self.interior * self.every)
 
 
+def resolved_parameters(scene, derived=None):
+    """{dotted key: value} of the scene with derived values (lambda, h, ...) in place of 'auto'."""
+    d = derived or scene_module(scene.scene).derive(scene)
+    params = flatten(scene, skip=foreign_sections(scene))
+    params.update({"toy_gravity.lambda": d.lam, "toy_gravity.lambda_rule": str(scene.toy_gravity.lam),
+                   "kernel.h": d.h, "kernel.h_rule": str(scene.kernel.h),
+                   "exact.lambda": d.lam, "exact.radius": d.radius, "exact.mass": d.mass,
+                   "exact.k": scene.eos.k, "exact.n": scene.eos.n})
+    params.update(d.extra)
+    return params
+
+
 class Simulation:
     """A scene ready to run: build with Simulation(scene), then run(output_dir) or advance()."""
 
@@ -100,14 +112,7 @@ class Simulation:
 
     def parameters(self):
         """The fully resolved scene: every key, with derived values in place of 'auto'."""
-        d = self.derived
-        params = flatten(self.scene, skip=foreign_sections(self.scene))
-        params.update({"toy_gravity.lambda": d.lam, "toy_gravity.lambda_rule": str(self.scene.toy_gravity.lam),
-                       "kernel.h": d.h, "kernel.h_rule": str(self.scene.kernel.h),
-                       "exact.lambda": d.lam, "exact.radius": d.radius, "exact.mass": d.mass,
-                       "exact.k": self.scene.eos.k, "exact.n": self.scene.eos.n})
-        params.update(d.extra)
-        return params
+        return resolved_parameters(self.scene, self.derived)
 
     def courant_dt(self):
         return courant_dt(self.state, self.derived.h, self.scene.time.cfl)

@@ -1,0 +1,76 @@
+"""A run's snapshots as a movie: MP4 when ffmpeg is on the PATH, else an animated GIF (Pillow).
+
+Particles are coloured by density on one fixed colour scale, the axes are fixed over the whole
+run (so motion is motion, not rescaling), and each frame carries its time.
+"""
+import os
+import shutil
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib import animation  # noqa: E402
+
+from sphsim.io import read_snapshot  # noqa: E402
+
+
+def snapshot_files(directory):
+    return sorted(Path(directory).glob("snapshot_*.h5"))
+
+
+def _frames(paths, max_frames):
+    step = max(1, -(-len(paths) // max_frames))   # ceil: never more than max_frames
+    chosen = paths[::step]
+    if chosen[-1] != paths[-1]:
+        chosen.append(paths[-1])
+    return [read_snapshot(p) for p in chosen]
+
+
+def _limits(values, margin=0.05):
+    lo, hi = float(np.min(values)), float(np.max(values))
+    pad = margin * (hi - lo) if hi > lo else 1.0
+    return lo - pad, hi + pad
+
+
+def _xy(snap):
+    """What a frame plots: (x, y) for 2D/3D (z projected out), (x, density) for 1D."""
+    x = snap.data["x"]
+    return (x[0], snap.data["rho"]) if snap.dim == 1 else (x[0], x[1])
+
+
+def make_movie(directory, output=None, fps=12, max_frames=100):
+    """Write the movie of the snapshots in `directory`; returns its path."""
+    snaps = _frames(snapshot_files(directory), max_frames)
+    writer_cls, suffix = ((animation.FFMpegWriter, ".mp4") if shutil.which("ffmpeg")
+                          else (animation.PillowWriter, ".gif"))
+    path = Path(output) if output else Path(directory) / f"movie{suffix}"
+    coords = [_xy(s) for s in snaps]
+    rho = np.concatenate([s.data["rho"] for s in snaps])
+    fig, ax = plt.subplots(figsize=(6, 5.4), constrained_layout=True)
+    ax.set_xlim(*_limits(np.concatenate([c[0] for c in coords])))
+    ax.set_ylim(*_limits(np.concatenate([c[1] for c in coords])))
+    if snaps[0].dim > 1:
+        ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("density" if snaps[0].dim == 1 else "y")
+    size = max(2.0, min(30.0, 3000.0 / max(snaps[0].n, 1)))
+    points = ax.scatter(*coords[0], c=snaps[0].data["rho"], s=size, cmap="viridis",
+                        vmin=float(rho.min()), vmax=float(rho.max()))
+    fig.colorbar(points, ax=ax, label="density")
+    stamp = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", family="monospace")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        with writer_cls(fps=fps).saving(fig, str(tmp), dpi=90) as writer:
+            for snap, (a, b) in zip(snaps, coords):
+                points.set_offsets(np.column_stack([a, b]))
+                points.set_array(snap.data["rho"])
+                stamp.set_text(f"t = {snap.time:8.3f}")
+                writer.grab_frame()
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        tmp.unlink(missing_ok=True)
+    return path

@@ -1,0 +1,115 @@
+"""Two toy stars on a collision course (the lecture's Simulation 2).
+
+Each star is first relaxed on its own (a damped toy-star collapse under the lambda that holds its
+mass M_i at its radius R_i), or read from a snapshot of an earlier relaxation (`starN.relaxed`).
+The stars are then placed with the centre of mass of the pair at the origin, `separation` apart
+along x and `impact_parameter` apart along y, approaching each other at `speed`, with zero total
+momentum.
+
+During the collision every particle feels the mutual toy gravity towards the system's centre of
+mass with one lambda: by default (toy_gravity.lambda: auto) the one that holds star 1 at R1, so
+the primary stays in equilibrium in the field it feels; star 2, relaxed under its own lambda,
+adjusts to it on the way in. The merged star's exact profile is that of mass M1 + M2 under this
+lambda.
+"""
+import math
+
+import numpy as np
+
+from sphsim.analytic import toy_star_lambda, toy_star_radius
+from sphsim.config import AUTO, ConfigError, scene_from_dict
+from sphsim.particles import new_particles
+from sphsim.scenes.toy_star import Derived, auto_smoothing_length
+
+SECTIONS = ("star1", "star2", "collision")
+RELAXED_FILES = ("relaxed_star1.h5", "relaxed_star2.h5")
+
+
+def derive(scene):
+    s1, s2, eos, d = scene.star1, scene.star2, scene.eos, scene.dim
+    lam = scene.toy_gravity.lam
+    if lam == AUTO:
+        lam = toy_star_lambda(s1.mass, s1.radius, eos.k, eos.n, d)
+    h = scene.kernel.h
+    if h == AUTO:
+        # The lecture: h = 0.04/sqrt(N/1000) with N = N1 + N2 (the toy-star rule at R = R1).
+        h = auto_smoothing_length(s1.radius, s1.n + s2.n, d)
+    mass = s1.mass + s2.mass
+    extra = {f"{name}.{key}": value
+             for name, spec in (("star1", s1), ("star2", s2))
+             for key, value in (("particle_mass", spec.mass / spec.n),
+                                ("relax_lambda", toy_star_lambda(spec.mass, spec.radius, eos.k, eos.n, d)))}
+    return Derived(lam=float(lam), h=float(h), mass=mass,
+                   radius=toy_star_radius(mass, lam, eos.k, eos.n, d), extra=extra)
+
+
+def relaxation_scene(scene, spec, h):
+    """The damped single-star scene that relaxes one star of the collision."""
+    return scene_from_dict({
+        "scene": "toy_star", "dim": scene.dim, "effects": ["pressure", "toy_gravity", "damping"],
+        "particles": {"n": spec.n, "seed": spec.seed},
+        "star": {"mass": spec.mass, "radius": spec.radius},
+        "eos": {"kind": "polytropic", "k": scene.eos.k, "n": scene.eos.n},
+        "damping": {"nu": scene.collision.relax_nu},
+        "kernel": {"kind": scene.kernel.kind, "h": h},
+        "time": {"t_end": scene.collision.relax_time, "dt": "auto", "cfl": scene.time.cfl},
+        "output": {"every": scene.collision.relax_time},
+    })
+
+
+def relaxed_star(scene, name, h):
+    """(state, parameters) of star `name` relaxed now, or read from its `relaxed` snapshot."""
+    from sphsim.simulation import Simulation
+
+    spec = getattr(scene, name)
+    relax = relaxation_scene(scene, spec, h)
+    if spec.relaxed:
+        return _read_relaxed(f"{name}.relaxed", spec.relaxed, relax)
+    sim = Simulation(relax)
+    return sim.run_to_end(), sim.parameters()
+
+
+# Keys a relaxed snapshot must share with the star it stands in for.
+_MATCH = ("dim", "particles.n", "star.mass", "star.radius", "eos.k", "eos.n", "kernel.kind", "kernel.h")
+
+
+def _read_relaxed(key, path, relax):
+    from sphsim.io import SnapshotError, read_snapshot
+    from sphsim.simulation import resolved_parameters
+
+    try:
+        snap = read_snapshot(path)
+    except SnapshotError as err:
+        raise ConfigError(f"{key}: {err}") from None
+    wanted = resolved_parameters(relax)
+    for k in _MATCH:
+        have, want = snap.parameters.get(k), wanted[k]
+        same = math.isclose(have, want, rel_tol=1e-12) if isinstance(want, float) and \
+            isinstance(have, (int, float)) else have == want
+        if not same:
+            raise ConfigError(f"{key}: {path} has {k} = {have}, this star needs {want}")
+    d = snap.data
+    S = new_particles(d["x"], d["v"], d["m"], d["h"], u=d["u"])
+    return S, snap.parameters
+
+
+def place(S, offset, velocity, first_id):
+    """The star S moved to rest at `offset` (its own centre of mass), then given `velocity`."""
+    centre = (S.m * S.x).sum(axis=1) / S.m.sum()
+    x = S.x - centre[:, None] + np.asarray(offset)[:, None]
+    v = np.zeros_like(S.v) + np.asarray(velocity)[:, None]
+    return x, v, S.m, S.u, first_id + np.arange(S.m.size)
+
+
+def initial_state(scene, derived):
+    c, d = scene.collision, scene.dim
+    if d == 1 and c.impact_parameter != 0.0:
+        raise ConfigError("collision.impact_parameter: must be 0 in 1D")
+    (S1, p1), (S2, p2) = (relaxed_star(scene, name, derived.h) for name in ("star1", "star2"))
+    M1, M2 = S1.m.sum(), S2.m.sum()
+    f1, f2 = M2 / (M1 + M2), M1 / (M1 + M2)   # lever arms that keep the centre of mass at 0
+    parts = [place(S1, (-c.separation * f1, -c.impact_parameter * f1, 0.0), (c.speed * f1, 0, 0), 0),
+             place(S2, (c.separation * f2, c.impact_parameter * f2, 0.0), (-c.speed * f2, 0, 0), S1.m.size)]
+    x, v, m, u, ids = (np.concatenate(arrays, axis=-1) for arrays in zip(*parts))
+    S = new_particles(x, v, m, derived.h, u=u, ids=ids)
+    return S, dict(zip(RELAXED_FILES, ((S1, p1), (S2, p2))))
