@@ -99,13 +99,13 @@ def movie(directory, output, fps):
 
 def _movie(directory, output=None, fps=12):
     from sphsim.io import SnapshotError
-    from sphsim.movie import make_movie, snapshot_files
+    from sphsim.movie import MovieError, make_movie, snapshot_files
 
     if not snapshot_files(directory):
         raise InputError(f"{directory}: no snapshot_*.h5 files to make a movie of")
     try:
         return make_movie(directory, output, fps)
-    except SnapshotError as err:
+    except (SnapshotError, MovieError) as err:
         raise InputError(str(err)) from None
 
 

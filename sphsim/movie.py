@@ -17,6 +17,10 @@ from matplotlib import animation  # noqa: E402
 from sphsim.io import read_snapshot  # noqa: E402
 
 
+class MovieError(ValueError):
+    """A movie that cannot be written as asked."""
+
+
 def snapshot_files(directory):
     return sorted(Path(directory).glob("snapshot_*.h5"))
 
@@ -44,9 +48,14 @@ def _xy(snap):
 def make_movie(directory, output=None, fps=12, max_frames=100):
     """Write the movie of the snapshots in `directory`; returns its path."""
     snaps = _frames(snapshot_files(directory), max_frames)
-    writer_cls, suffix = ((animation.FFMpegWriter, ".mp4") if shutil.which("ffmpeg")
-                          else (animation.PillowWriter, ".gif"))
-    path = Path(output) if output else Path(directory) / f"movie{suffix}"
+    path = Path(output) if output else Path(directory) / ("movie.mp4" if shutil.which("ffmpeg") else "movie.gif")
+    if path.suffix == ".gif":
+        writer_cls = animation.PillowWriter
+    elif shutil.which("ffmpeg"):
+        writer_cls = animation.FFMpegWriter
+    else:
+        raise MovieError(f"{path}: writing {path.suffix or 'this format'} needs ffmpeg; "
+                         "install it or ask for a .gif")
     coords = [_xy(s) for s in snaps]
     rho = np.concatenate([s.data["rho"] for s in snaps])
     fig, ax = plt.subplots(figsize=(6, 5.4), constrained_layout=True)

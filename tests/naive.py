@@ -34,3 +34,26 @@ def pressure_acceleration(x, m, rho, P, h, name, dim):
     acc = np.zeros_like(x)
     acc[:dim] = -(coef * F * dx).sum(axis=2)
     return acc
+
+
+def viscosity_terms(x, v, m, rho, cs, h, name, dim, alpha, beta):
+    """Monaghan (1992) viscosity: (dv/dt (3, N), du/dt (N,)) summed over approaching pairs."""
+    dx, r = pair_geometry(x, dim)
+    _, F = kernel_values(name, dim, r, h)
+    dv = v[:dim, :, None] - v[:dim, None, :]
+    vr = (dv * dx).sum(axis=0)
+    mu = h * vr / (r**2 + 0.01 * h * h)
+    c_ij = 0.5 * (cs[:, None] + cs[None, :])
+    rho_ij = 0.5 * (rho[:, None] + rho[None, :])
+    pi = np.where(vr < 0, (-alpha * c_ij * mu + beta * mu**2) / rho_ij, 0.0)
+    acc = np.zeros_like(x)
+    acc[:dim] = -(m[None, :] * pi * F * dx).sum(axis=2)
+    return acc, 0.5 * (m[None, :] * pi * vr * F).sum(axis=1)
+
+
+def energy_rate(x, v, m, rho, P, h, name, dim):
+    """du_i/dt = (P_i/rho_i^2) sum_j m_j v_ij . grad_i W_ij."""
+    dx, r = pair_geometry(x, dim)
+    _, F = kernel_values(name, dim, r, h)
+    vr = ((v[:dim, :, None] - v[:dim, None, :]) * dx).sum(axis=0)
+    return P / rho**2 * (m[None, :] * vr * F).sum(axis=1)

@@ -181,3 +181,17 @@ def test_a_fixed_dt_far_above_the_courant_limit_is_reported_once(tmp_path):
 def test_the_lecture_scene_runs_without_warnings(cli_run):
     result, _ = cli_run
     assert "Warning" not in result.output
+
+
+def test_movie_of_a_run(cli_run, tmp_path):
+    _, out = cli_run
+    target = tmp_path / "run.gif"
+    result = invoke("movie", out, "-o", target)
+    assert result.exit_code == 0, result.output
+    from PIL import Image
+
+    assert Image.open(target).n_frames == 3
+
+
+def test_movie_of_a_folder_without_snapshots(tmp_path):
+    assert_refused(invoke("movie", tmp_path), "no snapshot_*.h5")

@@ -57,3 +57,25 @@ def test_coincident_particles_give_finite_forces():
     # The three stacked particles feel the fourth only: equal, finite pushes along -x.
     stacked = S.ids < 3
     assert np.allclose(S.a[0, stacked], S.a[0, stacked][0]) and S.a[0, stacked][0] < 0
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_viscosity_energy_and_mutual_gravity_match_reference(dim):
+    sc = scene(dim=dim, effects=["pressure", "viscosity", "energy", "mutual_gravity"],
+               eos={"kind": "ideal_gas", "gamma": 5 / 3}, toy_gravity={"lambda": 1.3},
+               viscosity={"alpha": 1.0, "beta": 2.0}, kernel={"kind": "cubic_spline", "h": 0.12})
+    S0 = random_state(dim, 250, 0.12, seed=10 + dim)
+    S0.u[:] = np.random.default_rng(1).uniform(0.5, 1.5, S0.m.size)
+    x0, v0, u0 = S0.x.copy(), S0.v.copy(), S0.u.copy()
+    S, _ = Forces(sc, derive(sc))(S0)
+    rho = naive.density(x0, S0.m, 0.12, "cubic_spline", dim)
+    P = (5 / 3 - 1) * rho * u0
+    cs = np.sqrt(5 / 3 * P / rho)
+    visc_a, visc_du = naive.viscosity_terms(x0, v0, S0.m, rho, cs, 0.12, "cubic_spline", dim, 1.0, 2.0)
+    centre = (S0.m * x0).sum(axis=1) / S0.m.sum()
+    acc = naive.pressure_acceleration(x0, S0.m, rho, P, 0.12, "cubic_spline", dim) + visc_a \
+        - 1.3 * (x0 - centre[:, None])
+    dudt = naive.energy_rate(x0, v0, S0.m, rho, P, 0.12, "cubic_spline", dim) + visc_du
+    assert np.abs(visc_a).max() > 0.01 * np.abs(acc).max()   # viscosity really contributes
+    np.testing.assert_allclose(unpermute(S, S.a), acc, rtol=0, atol=1e-12 * np.abs(acc).max())
+    np.testing.assert_allclose(unpermute(S, S.dudt), dudt, rtol=0, atol=1e-12 * np.abs(dudt).max())
