@@ -34,12 +34,12 @@ class Forces:
         cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
         S = permute(S, cells.order)
         geometry = (cells.cell_of, cells.rows, self.h)
-        self.module.density(S, *geometry, self.wnorm, self.cut**2)
+        self.module.density(S, *geometry, self.wnorm)
         if self.needs_eos:
             self.module.equation_of_state(S, self.eos_params)
         for n, prepare in self._prepares:
             self.params[n] = prepare(S, self.params[n])
-        self.module.accelerations(S, *geometry, self.wnorm, self.gnorm, self.cut**2, *self.params)
+        self.module.accelerations(S, *geometry, self.wnorm, self.gnorm, *self.params)
         return S, cells.order
 
     def potential_energy(self, S):

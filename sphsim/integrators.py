@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 
+from sphsim.particles import gather
+
 
 def leapfrog_step(S, dt, forces):
     """Kick-drift-kick: symplectic for position-only forces, dt^2 energy error.
@@ -17,9 +19,9 @@ def leapfrog_step(S, dt, forces):
     if forces.evolves_u:
         S.u[:] = u_half + 0.5 * dt * S.dudt
     S, order = forces(S)
-    S.v[:] = v_half[:, order] + 0.5 * dt * S.a
+    S.v[:] = gather(v_half, order) + 0.5 * dt * S.a
     if forces.evolves_u:
-        S.u[:] = u_half[order] + 0.5 * dt * S.dudt
+        S.u[:] = gather(u_half, order) + 0.5 * dt * S.dudt
     return S
 
 

@@ -7,6 +7,9 @@ is also the snapshot layout (N x 3, unused axes zero).
 from typing import NamedTuple
 
 import numpy as np
+from numba import prange
+
+from sphsim._jit import jit
 
 
 class Particles(NamedTuple):
@@ -16,6 +19,7 @@ class Particles(NamedTuple):
     m: np.ndarray      # (N,) masses
     rho: np.ndarray    # (N,) density
     P: np.ndarray      # (N,) pressure
+    P_rho2: np.ndarray  # (N,) P / rho^2, computed once per particle for the pair loops
     u: np.ndarray      # (N,) specific internal energy
     cs: np.ndarray     # (N,) sound speed
     dudt: np.ndarray   # (N,) du/dt
@@ -33,7 +37,7 @@ def new_particles(x, v, m, h, u=None, ids=None):
         v=np.ascontiguousarray(v, dtype=np.float64),
         a=np.zeros((3, n)),
         m=np.ascontiguousarray(m, dtype=np.float64),
-        rho=zeros(), P=zeros(),
+        rho=zeros(), P=zeros(), P_rho2=zeros(),
         u=zeros() if u is None else np.array(u, dtype=np.float64),
         cs=zeros(), dudt=zeros(), vsig=zeros(),
         h=np.broadcast_to(np.asarray(h, dtype=np.float64), (n,)).copy(),
@@ -41,6 +45,38 @@ def new_particles(x, v, m, h, u=None, ids=None):
     )
 
 
+# What a particle carries from step to step; every other field is recomputed by each force
+# evaluation (density, EOS, accelerations), so a re-ordering need not move it.
+CARRIED = ("x", "v", "m", "u", "h", "ids")
+
+
 def permute(S, order):
-    """The same particles in `order` (each array gathered along its particle axis)."""
-    return Particles(*(np.ascontiguousarray(arr[..., order]) for arr in S))
+    """The same particles in `order`: carried fields gathered, the others fresh zeros."""
+    fields = {}
+    for name, arr in zip(Particles._fields, S):
+        fields[name] = gather(arr, order) if name in CARRIED else np.zeros_like(arr)
+    return Particles(**fields)
+
+
+def gather(arr, order):
+    """arr[..., order] for (N,) or (k, N) arrays, in parallel."""
+    if arr.ndim == 1:
+        return _gather_1d(arr, order)
+    return _gather_2d(arr, order)
+
+
+@jit(parallel=True)
+def _gather_1d(a, order):
+    out = np.empty_like(a)
+    for i in prange(order.shape[0]):
+        out[i] = a[order[i]]
+    return out
+
+
+@jit(parallel=True)
+def _gather_2d(a, order):
+    out = np.empty_like(a)
+    for i in prange(order.shape[0]):
+        for k in range(a.shape[0]):
+            out[k, i] = a[k, order[i]]
+    return out

@@ -35,7 +35,7 @@ from sphsim._jit import jit
 
 _DENSITY = '''
 @jit(parallel=True)
-def density(S, cell_of, rows, h, wnorm, cut2):
+def density(S, cell_of, rows, h, wnorm):
     """rho_i = sum_j m_j W(|x_i - x_j|, h), self term included (gather form)."""
     x = S.x
     m = S.m
@@ -48,10 +48,8 @@ def density(S, cell_of, rows, h, wnorm, cut2):
         for r in range(rows.shape[1]):
             for j in range(rows[c, r, 0], rows[c, r, 1]):
 {dx}
-                r2 = {r2}
-                if r2 < cut2:
-                    w, g = kernel(sqrt(r2) * hinv)
-                    acc += m[j] * w
+                w, g = kernel(sqrt({r2}) * hinv)
+                acc += m[j] * w
         rho[i] = wnorm * acc
 '''
 
@@ -62,16 +60,19 @@ def equation_of_state(S, prm):
     P = S.P
     u = S.u
     cs = S.cs
+    P_rho2 = S.P_rho2
+    rho = S.rho
     for i in prange(P.shape[0]):
         p, e, c = eos(i, S, prm)
         P[i] = p
         u[i] = e
         cs[i] = c
+        P_rho2[i] = p / (rho[i] * rho[i])
 '''
 
 _ACCELERATIONS = '''
 @jit(parallel=True)
-def accelerations(S, cell_of, rows, h, wnorm, gnorm, cut2{prm_args}):
+def accelerations(S, cell_of, rows, h, wnorm, gnorm{prm_args}):
     """dv/dt, du/dt and signal speed of every particle from the scene's terms (gather form)."""
     x = S.x
     a = S.a
@@ -83,7 +84,7 @@ def accelerations(S, cell_of, rows, h, wnorm, gnorm, cut2{prm_args}):
         a1 = 0.0
         a2 = 0.0
         du = 0.0
-        vs = 0.0
+        vs = {vs_start}
 {pair_block}{particle_block}
         a[0, i] = a0
         a[1, i] = a1
@@ -98,16 +99,16 @@ _PAIR_BLOCK = '''\
         for r in range(rows.shape[1]):
             for j in range(rows[c, r, 0], rows[c, r, 1]):
 {dx}
-                r2 = {r2}
-                if r2 < cut2:
-                    w, g = kernel(sqrt(r2) * hinv)
-                    w *= wnorm
-                    F = gnorm * g
+                w, g = kernel(sqrt({r2}) * hinv)
+                w *= wnorm
+                F = gnorm * g
 {calls}
 '''
 
-_ACCUMULATE = ("t = {fn}({args}); a0 += t[0]; a1 += t[1]; a2 += t[2]; du += t[3]; "
-               "vs = max(vs, t[4])")
+_ACCUMULATE = "t = {fn}({args}); a0 += t[0]; a1 += t[1]; a2 += t[2]; du += t[3]"
+# Only terms with SIGNAL_SPEED = True keep a running maximum over pairs: the compare defeats
+# vectorisation (measured 2.6x slower pair loop), so sound speed alone enters once per particle.
+_SIGNAL = "; vs = t[4] if t[4] > vs else vs"
 
 
 def _lines(template, dim, indent):
@@ -135,7 +136,8 @@ def generate_source(kernel_name, dim, effect_names, eos_name):
         prm_args += f", prm{n}"
         if mod.STAGE == "pair":
             args = f"i, j, {dx_args}, w, F, h, S, prm{n}"
-            pair_calls.append(" " * 20 + _ACCUMULATE.format(fn=f"term{n}", args=args))
+            signal = _SIGNAL if getattr(mod, "SIGNAL_SPEED", False) else ""
+            pair_calls.append(" " * 16 + _ACCUMULATE.format(fn=f"term{n}", args=args) + signal)
         else:
             particle_calls.append(" " * 8 + _ACCUMULATE.format(fn=f"term{n}", args=f"i, S, prm{n}"))
     if eos_name is not None:
@@ -149,7 +151,8 @@ def generate_source(kernel_name, dim, effect_names, eos_name):
     if eos_name is not None:
         source += _EOS
     source += _ACCELERATIONS.format(prm_args=prm_args, pair_block=pair_block,
-                                    particle_block="\n".join(particle_calls))
+                                    particle_block="\n".join(particle_calls),
+                                    vs_start="S.cs[i]" if eos_name is not None else "0.0")
     return source
 
 

@@ -30,11 +30,22 @@ class CellListError(ValueError):
     """The particles cannot be binned (non-finite positions or an absurd spread)."""
 
 
+# A dense grid (one counter per cell of the bounding box) is used while it has at most this many
+# cells per particle: a counting sort and O(1) row lookups. Beyond it, only occupied cells exist.
+_DENSE_CELLS_PER_PARTICLE = 4
+
+
 def build_cells(x, dim, cell_size):
     """Bin positions x (3, N) into cells of side `cell_size`; see the module docstring."""
     coords = _cell_coords(x[:dim], cell_size)
     extent = [int(c.max()) + 1 for c in coords]
-    if np.prod([float(e) for e in extent]) >= _KEY_LIMIT:
+    n_grid = float(np.prod([float(e) for e in extent]))
+    if n_grid <= _DENSE_CELLS_PER_PARTICLE * x.shape[1] + 64:
+        extent += [1] * (3 - dim)
+        keys = _keys(coords, extent)
+        order, cell_of, rows = _dense_cells(keys, coords, np.array(extent, dtype=np.int64), dim)
+        return Cells(order=order, cell_of=cell_of, rows=rows)
+    if n_grid >= _KEY_LIMIT:
         coords = np.array([_compress(c) for c in coords])
         extent = [int(c.max()) + 1 for c in coords]
     extent += [1] * (3 - dim)
@@ -72,6 +83,49 @@ def _keys(coords, extent):
     for k in reversed(range(coords.shape[0])):
         keys = keys * extent[k] + coords[k]
     return keys
+
+
+@jit
+def _dense_cells(keys, coords, extent, dim):
+    """Counting sort by key, then rows straight from the per-key start offsets."""
+    n, n_keys = keys.shape[0], extent[0] * extent[1] * extent[2]
+    start = np.zeros(n_keys + 1, dtype=np.int64)
+    for i in range(n):
+        start[keys[i] + 1] += 1
+    for k in range(n_keys):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[fill[keys[i]]] = i
+        fill[keys[i]] += 1
+    cell_of = np.empty(n, dtype=np.int64)
+    firsts = np.empty(n, dtype=np.int64)   # sorted index of each occupied cell's first particle
+    n_cells = 0
+    for s in range(n):
+        if s == 0 or keys[order[s]] != keys[order[s - 1]]:
+            firsts[n_cells] = s
+            n_cells += 1
+        cell_of[s] = n_cells - 1
+    nx, ny, nz = extent[0], extent[1], extent[2]
+    dy_max = 1 if dim > 1 else 0
+    dz_max = 1 if dim > 2 else 0
+    rows = np.zeros((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
+    for c in range(n_cells):
+        first = order[firsts[c]]
+        cx = coords[0, first]
+        cy = coords[1, first] if dim > 1 else 0
+        cz = coords[2, first] if dim > 2 else 0
+        r = 0
+        for dz in range(-dz_max, dz_max + 1):
+            for dy in range(-dy_max, dy_max + 1):
+                yy, zz = cy + dy, cz + dz
+                if 0 <= yy < ny and 0 <= zz < nz:
+                    base = nx * (yy + ny * zz)
+                    rows[c, r, 0] = start[base + max(cx - 1, 0)]
+                    rows[c, r, 1] = start[base + min(cx + 1, nx - 1) + 1]
+                r += 1
+    return order, cell_of, rows
 
 
 @jit

@@ -8,9 +8,10 @@ An effect module defines
   params(scene, derived) -> Params
   term           jitted; pair: term(i, j, dx, dy, dz, w, F, h, S, prm), particle: term(i, S, prm).
                  It returns (ax, ay, az, du, vsig): contributions to dv_i/dt and du_i/dt, and the
-                 signal speed the term implies (its largest over j sets the Courant step; 0 if
-                 none). Terms are pure: the loop driver does all writing.
+                 signal speed the term implies (read only when SIGNAL_SPEED is set). Terms are pure: the loop driver does all writing.
                  grad_i W_ij = F (dx, dy, dz), dx = x_i - x_j.
+  SIGNAL_SPEED   optional, True when the term's 5th value can exceed the sound speed and must
+                 be tracked per pair (viscosity); otherwise the sound speed c_i stands for it
   EVOLVES_U      optional, True when the integrator must evolve u with du/dt (energy equation)
   prepare(S, prm) -> prm    optional: refreshes parameters before each force evaluation.
   potential_energy(S, prm)  optional: its share of the diagnostics' potential energy.

@@ -25,5 +25,4 @@ def term(i, j, dx, dy, dz, w, F, h, S, prm):
     """(P_i/rho_i^2) m_j v_ij . grad_i W_ij; adds to du_i/dt."""
     vr = ((S.v[0, i] - S.v[0, j]) * dx + (S.v[1, i] - S.v[1, j]) * dy
           + (S.v[2, i] - S.v[2, j]) * dz)
-    rho_i = S.rho[i]
-    return 0.0, 0.0, 0.0, prm.scale * S.P[i] / (rho_i * rho_i) * S.m[j] * vr * F, 0.0
+    return 0.0, 0.0, 0.0, prm.scale * S.P_rho2[i] * S.m[j] * vr * F, 0.0

@@ -21,8 +21,6 @@ def params(scene, derived):
 
 @jit_term
 def term(i, j, dx, dy, dz, w, F, h, S, prm):
-    """-m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i W_ij; adds to dv_i/dt. Signal speed: c_ij."""
-    rho_i, rho_j = S.rho[i], S.rho[j]
-    s = -prm.scale * S.m[j] * (S.P[i] / (rho_i * rho_i) + S.P[j] / (rho_j * rho_j)) * F
-    vsig = 0.5 * (S.cs[i] + S.cs[j])
-    return s * dx, s * dy, s * dz, 0.0, vsig
+    """-m_j (P_i/rho_i^2 + P_j/rho_j^2) grad_i W_ij; adds to dv_i/dt (P/rho^2 from the EOS pass)."""
+    s = -prm.scale * S.m[j] * (S.P_rho2[i] + S.P_rho2[j]) * F
+    return s * dx, s * dy, s * dz, 0.0, 0.0

@@ -11,6 +11,7 @@ from sphsim._jit import jit_term
 
 STAGE = "pair"
 NEEDS_EOS = True
+SIGNAL_SPEED = True   # its approach speed can exceed the sound speed: tracked per pair
 
 
 class ViscosityParams(NamedTuple):
