@@ -1,4 +1,6 @@
 """Forces: density, equation of state and accelerations with exactly the scene's effects."""
+from time import perf_counter
+
 from sphsim import kernels, physics
 from sphsim.neighbours.cell_list import build_cells
 from sphsim.particles import permute
@@ -29,17 +31,26 @@ class Forces:
         sigma = kmod.SIGMA[scene.dim - 1]
         self.wnorm = sigma / derived.h**scene.dim
         self.gnorm = sigma / derived.h ** (scene.dim + 2)
+        self.timings = dict(neighbours=0.0, density=0.0, force=0.0)   # seconds, accumulated
+        self._overwritten = ("rho", "a", "dudt", "vsig") + (("P", "P_rho2", "cs") if self.needs_eos else ())
 
     def __call__(self, S):
+        t0 = perf_counter()
         cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
-        S = permute(S, cells.order)
+        S = permute(S, cells.order, self._overwritten)
         geometry = (cells.cell_of, cells.rows, self.h)
+        t1 = perf_counter()
         self.module.density(S, *geometry, self.wnorm)
+        t2 = perf_counter()
         if self.needs_eos:
             self.module.equation_of_state(S, self.eos_params)
         for n, prepare in self._prepares:
             self.params[n] = prepare(S, self.params[n])
         self.module.accelerations(S, *geometry, self.wnorm, self.gnorm, *self.params)
+        t3 = perf_counter()
+        for phase, seconds in (("neighbours", t1 - t0), ("density", t2 - t1), ("force", t3 - t2)):
+            self.timings[phase] += seconds
+        self.last_cells = cells
         return S, cells.order
 
     def potential_energy(self, S):

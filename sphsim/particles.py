@@ -50,11 +50,15 @@ def new_particles(x, v, m, h, u=None, ids=None):
 CARRIED = ("x", "v", "m", "u", "h", "ids")
 
 
-def permute(S, order):
-    """The same particles in `order`: carried fields gathered, the others fresh zeros."""
+def permute(S, order, overwritten=()):
+    """The same particles in `order`: carried fields gathered, the others fresh zeros, or left
+    uninitialised for the fields in `overwritten` (the caller writes every element)."""
     fields = {}
     for name, arr in zip(Particles._fields, S):
-        fields[name] = gather(arr, order) if name in CARRIED else np.zeros_like(arr)
+        if name in CARRIED:
+            fields[name] = gather(arr, order)
+        else:
+            fields[name] = np.empty_like(arr) if name in overwritten else np.zeros_like(arr)
     return Particles(**fields)
 
 

@@ -62,13 +62,33 @@ def build_cells(x, dim, cell_size):
 
 
 def _cell_coords(x, cell_size):
-    if not np.all(np.isfinite(x)):
+    lo, hi = _bounds(x)
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
         raise CellListError("non-finite particle position")
-    scaled = (x - x.min(axis=1)[:, None]) / cell_size
-    if scaled.size and scaled.max() >= _COORD_LIMIT:
-        raise CellListError(
-            f"particles spread over {scaled.max():.3g} cell sizes: too far apart to bin")
-    return np.floor(scaled).astype(np.int64)
+    spread = float(np.max(hi - lo)) / cell_size if x.size else 0.0
+    if spread >= _COORD_LIMIT:
+        raise CellListError(f"particles spread over {spread:.3g} cell sizes: too far apart to bin")
+    return _floor_coords(x, lo, 1.0 / cell_size)
+
+
+@jit
+def _bounds(x):
+    """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max)."""
+    lo = np.empty(x.shape[0])
+    hi = np.empty(x.shape[0])
+    for k in range(x.shape[0]):
+        lo[k] = np.min(x[k])
+        hi[k] = np.max(x[k])
+    return lo, hi
+
+
+@jit
+def _floor_coords(x, lo, inv_size):
+    coords = np.empty(x.shape, dtype=np.int64)
+    for k in range(x.shape[0]):
+        for i in range(x.shape[1]):
+            coords[k, i] = int(np.floor((x[k, i] - lo[k]) * inv_size))
+    return coords
 
 
 def _compress(c):

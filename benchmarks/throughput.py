@@ -1,0 +1,108 @@
+"""Particle-updates per second of sphsim's engine on the C reference's work, and the ratio to it.
+
+The case is ../shared/bench/sph_ref.c's: uniform random particles in the unit box, cubic spline,
+fixed h giving the requested neighbour count, density + symmetric pressure force with
+P = 0.1 rho^2 (polytropic k = 0.1, n = 1). It runs through sphsim's own Forces (cell list, generated
+drivers), timing each evaluation after a warm-up one. One JSON line per case:
+
+    python benchmarks/throughput.py --dim 2 --n 100000 --neighbours 31 --steps 20 --threads 2 --compare-c
+
+--effects adds terms to the scene (e.g. pressure,viscosity) to price them on the same case.
+"""
+import argparse
+import json
+import math
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from sphsim.config import scene_from_dict
+from sphsim.forces import Forces
+from sphsim.particles import new_particles
+from sphsim.scenes.toy_star import derive
+
+C_SOURCE = Path(__file__).resolve().parents[2] / "shared" / "bench" / "sph_ref.c"
+UNIT_BALL = {1: 2.0, 2: math.pi, 3: 4.0 / 3.0 * math.pi}
+
+
+def reference_case(dim, n, neighbours):
+    """Positions and h exactly as sph_ref.c sets them up (its RNG differs: same statistics)."""
+    support = (neighbours / (n * UNIT_BALL[dim])) ** (1.0 / dim)
+    x = np.zeros((3, n))
+    x[:dim] = np.random.default_rng(1).random((dim, n))
+    return x, support / 2.0
+
+
+def mean_neighbours(cells, x, dim, cut, sample=2000):
+    idx = np.linspace(0, x.shape[1] - 1, min(sample, x.shape[1])).astype(np.int64)
+    total = 0
+    for i in idx:
+        cand = np.concatenate([np.arange(lo, hi) for lo, hi in cells.rows[cells.cell_of[i]]])
+        total += int((((x[:dim, cand] - x[:dim, i:i + 1]) ** 2).sum(axis=0) < cut * cut).sum()) - 1
+    return total / idx.size
+
+
+def run_sphsim(dim, n, neighbours, steps, threads, effects):
+    numba.set_num_threads(threads)
+    x, h = reference_case(dim, n, neighbours)
+    scene = scene_from_dict({"dim": dim, "effects": effects, "kernel": {"kind": "cubic_spline", "h": h},
+                             "eos": {"k": 0.1, "n": 1.0}, "toy_gravity": {"lambda": 1.0}})
+    forces = Forces(scene, derive(scene))
+    S, _ = forces(new_particles(x, np.zeros((3, n)), np.full(n, 1.0 / n), h))   # compile + warm up
+    forces.timings = dict.fromkeys(forces.timings, 0.0)
+    started = time.perf_counter()
+    for _ in range(steps):
+        S, _ = forces(S)
+    per_step = (time.perf_counter() - started) / steps
+    ngb = mean_neighbours(forces.last_cells, S.x, dim, forces.cut)
+    return dict(code="sphsim", dim=dim, n=n, threads=threads, effects=effects, steps=steps,
+                time_per_step_s=per_step, particle_updates_per_s=n / per_step,
+                # density and force loops each visit every neighbour and the particle itself
+                pair_interactions_per_s=2 * n * (ngb + 1) / per_step,
+                mean_neighbours=ngb,
+                split_s={k: v / steps for k, v in forces.timings.items()},
+                peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+
+
+def run_c(dim, n, neighbours, steps, threads):
+    with tempfile.TemporaryDirectory() as tmp:
+        binary = Path(tmp) / "sph_ref"
+        subprocess.run(["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp", str(C_SOURCE),
+                        "-o", str(binary), "-lm"], check=True)
+        out = subprocess.run([str(binary), str(dim), str(n), str(neighbours), str(steps)], check=True,
+                             capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
+    fields = {k: v.rstrip("s") for k, v in (item.split("=") for item in out.stdout.split()[1:])}
+    return dict(code="c_reference", dim=dim, n=n, threads=threads, time_per_step_s=float(fields["per_step"]),
+                particle_updates_per_s=1e6 * float(fields["Mupd/s"]), mean_neighbours=float(fields["ngb"]),
+                split_s={"density": float(fields["dens"]), "force": float(fields["force"])})
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dim", type=int, default=2)
+    parser.add_argument("--n", type=int, default=100_000)
+    parser.add_argument("--neighbours", type=float, default=31.0)
+    parser.add_argument("--steps", type=int, default=10)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--effects", default="pressure")
+    parser.add_argument("--compare-c", action="store_true")
+    args = parser.parse_args()
+    ours = run_sphsim(args.dim, args.n, args.neighbours, args.steps, args.threads, args.effects.split(","))
+    print(json.dumps(ours), flush=True)
+    if args.compare_c:
+        if not C_SOURCE.is_file():
+            sys.exit(f"--compare-c: {C_SOURCE} not found")
+        ref = run_c(args.dim, args.n, args.neighbours, args.steps, args.threads)
+        ref["ratio_sphsim_over_c"] = ours["time_per_step_s"] / ref["time_per_step_s"]
+        print(json.dumps(ref), flush=True)
+
+
+if __name__ == "__main__":
+    main()
