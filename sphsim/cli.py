@@ -39,6 +39,8 @@ def run_options(fn):
         click.option("--threads", type=click.IntRange(min=1), help="Numba threads (default: all cores)."),
         click.option("--overwrite", is_flag=True, help="Replace a run already in the output folder."),
         click.option("--no-plot", is_flag=True, help="Skip the end-of-run figure."),
+        click.option("--resume", "resume_dir", type=click.Path(file_okay=False),
+                     help="Continue the run in this folder from its last complete snapshot."),
     ]):
         fn = decorator(fn)
     return fn
@@ -48,9 +50,9 @@ def run_options(fn):
 @click.argument("config", type=click.Path(dir_okay=False))
 @run_options
 @click.option("--movie", is_flag=True, help="Also turn the snapshots into a movie.")
-def run(config, overrides, output, threads, overwrite, no_plot, movie):
+def run(config, overrides, output, threads, overwrite, no_plot, resume_dir, movie):
     """Run the scene in CONFIG: snapshots, diagnostics.csv and a figure in the output folder."""
-    _run_scene(config, overrides, output, threads, overwrite, no_plot, movie)
+    _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, resume_dir)
 
 
 @main.command()
@@ -69,7 +71,7 @@ def run(config, overrides, output, threads, overwrite, no_plot, movie):
 @run_options
 @click.option("--no-movie", is_flag=True, help="Skip the movie.")
 def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, relaxed_from,
-            overrides, output, threads, overwrite, no_plot, no_movie):
+            overrides, output, threads, overwrite, no_plot, resume_dir, no_movie):
     """Two toy stars collide (the lecture's Simulation 2; defaults in configs/collide.yaml)."""
     shortcuts = {"star1.n": n1, "star2.n": n2, "star1.mass": m1, "star2.mass": m2,
                  "star1.radius": r1, "star2.radius": r2, "collision.separation": separation,
@@ -85,7 +87,7 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
                 raise InputError(f"--from: {folder} has no {name} (give the folder of a collide run)")
             sets.append(f"star{n}.relaxed={folder / name}")
     _run_scene(bundled_config("collide.yaml"), sets + list(overrides), output, threads, overwrite,
-               no_plot, not no_movie)
+               no_plot, not no_movie, resume_dir)
 
 
 @main.command()
@@ -116,26 +118,83 @@ def bundled_config(name):
     return str(resources.files("sphsim") / "configs" / name)
 
 
-def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie):
-    from sphsim.simulation import SimulationError
+def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, resume_dir=None):
+    from sphsim.simulation import RunInterrupted, SimulationError
 
-    sim = _prepare(config, overrides, output, threads)
-    out = Path(sim.scene.output.dir)
-    _check_output_dir(out, overwrite)
+    if resume_dir is not None:
+        output = resume_dir
+    scene = _load(config, overrides, output, threads)
+    out = Path(scene.output.dir)
+    start = None
+    if resume_dir is not None:
+        start = _checkpoint(out, scene)
+        if start is None:
+            click.echo(f"the run in {out} is already complete (t = {scene.time.t_end:g})")
+            return
+    sim = _simulation(scene, start)
+    if start is None:
+        _check_output_dir(out, overwrite)
+    stop, restore = _stop_on_signals()
     try:
-        summary = _run_with_progress(sim, out)
+        summary = _run_with_progress(sim, out, stop)
     except SimulationError as err:
-        raise RunFailed(f"{err}; snapshots up to t = {sim.last_snapshot_time:.6g} kept in {out}") from None
+        raise RunFailed(f"{err}. Failed state: {out}/failed_step_{sim.step:06d}.h5; last good snapshot "
+                        f"(t = {sim.last_snapshot_time:.6g}) kept in {out}") from None
+    except RunInterrupted as err:
+        raise Interrupted(f"{err}; continue with the same command and --resume {out}") from None
+    finally:
+        restore()
     _report(sim, out, summary, no_plot)
     if movie:
         click.echo(f"movie:       {_movie(out)}")
 
 
-def _prepare(config, overrides, output, threads):
-    """Everything that can refuse the input, before anything is written."""
-    from sphsim.neighbours.cell_list import CellListError
-    from sphsim.simulation import Simulation
+class Interrupted(click.ClickException):
+    exit_code = 130
 
+
+def _stop_on_signals():
+    """(stop, restore): SIGINT and SIGTERM only raise a flag that the run checks after each step."""
+    import signal
+
+    caught = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum))
+                for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def restore():
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+    return (lambda: bool(caught)), restore
+
+
+def _checkpoint(out, scene):
+    """The snapshot (or restart file) to resume the run in `out` from; None if it is complete."""
+    from sphsim.io import SnapshotError, read_snapshot
+    from sphsim.simulation import RESTART_FILE, resolved_parameters
+
+    snaps = sorted(out.glob(SNAPSHOT_GLOB)) if out.is_dir() else []
+    if not snaps:
+        raise InputError(f"--resume: {out} holds no run (no {SNAPSHOT_GLOB})")
+    candidates = [snaps[-1]] + ([out / RESTART_FILE] if (out / RESTART_FILE).is_file() else [])
+    try:
+        snap = max((read_snapshot(p) for p in candidates), key=lambda s: s.step)
+    except SnapshotError as err:
+        raise InputError(f"--resume: {err}") from None
+    if not {"segment", "segment_start", "steps_in_segment", "next_snapshot"} <= set(snap.schedule):
+        raise InputError(f"--resume: {candidates[0]} has no run schedule (not written by sphsim run)")
+    ours = resolved_parameters(scene)
+    for key in sorted(set(ours) | set(snap.parameters)):
+        if key != "output.dir" and ours.get(key) != snap.parameters.get(key):
+            raise InputError(f"--resume: {key} is {ours.get(key)!r} here but "
+                             f"{snap.parameters.get(key)!r} in the run in {out}")
+    if snap.time >= scene.time.t_end * (1 - 1e-12):
+        return None
+    return snap
+
+
+def _load(config, overrides, output, threads):
+    """The validated scene (with --output and --threads applied), before anything is written."""
     if output is not None:
         overrides = tuple(overrides) + (f"output.dir={output}",)
     try:
@@ -148,9 +207,16 @@ def _prepare(config, overrides, output, threads):
         if threads > numba.config.NUMBA_NUM_THREADS:
             raise InputError(f"--threads: at most {numba.config.NUMBA_NUM_THREADS} on this machine")
         numba.set_num_threads(threads)
+    return scene
+
+
+def _simulation(scene, start=None):
+    from sphsim.neighbours.cell_list import CellListError
+    from sphsim.simulation import Simulation, SimulationError
+
     try:
-        return Simulation(scene)
-    except CellListError as err:
+        return Simulation(scene, start)
+    except (CellListError, SimulationError) as err:
         raise InputError(f"initial state: {err}") from None
     except ConfigError as err:   # found while building the initial state (a relaxed star's file)
         raise InputError(str(err)) from None
@@ -162,7 +228,7 @@ def _check_output_dir(out, overwrite):
     old = sorted(out.glob(SNAPSHOT_GLOB)) if out.is_dir() else []
     if old and not overwrite:
         raise InputError(f"output.dir: {out} already holds a run ({len(old)} snapshots); "
-                         "pass --overwrite to replace it or choose another --output")
+                         "pass --resume to continue it, --overwrite to replace it, or another --output")
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".sphsim-write-test"
@@ -171,16 +237,17 @@ def _check_output_dir(out, overwrite):
     except OSError as err:
         raise InputError(f"output.dir: cannot write to {out} ({err.strerror})") from None
     stale = [out / name for name in ("diagnostics.csv", "final.png", "movie.gif", "movie.mp4",
-                                      "relaxed_star1.h5", "relaxed_star2.h5")]
+                                      "relaxed_star1.h5", "relaxed_star2.h5", "restart.h5")]
+    stale += list(out.glob("failed_step_*.h5")) if out.is_dir() else []
     for path in old + stale:
         path.unlink(missing_ok=True)
 
 
-def _run_with_progress(sim, out):
+def _run_with_progress(sim, out, stop=None):
     """Run with a progress bar on a terminal: simulated time and steps/s."""
     warn = lambda message: click.echo(f"\nWarning: {message}", err=True)
     if not sys.stderr.isatty():
-        return sim.run(out, warn=warn)
+        return sim.run(out, warn=warn, stop=stop)
     started, t_end, shown = time.perf_counter(), sim.scene.time.t_end, [0]
 
     def show(s):
@@ -196,7 +263,7 @@ def _run_with_progress(sim, out):
 
     with click.progressbar(length=1000, label="running", item_show_func=show, show_eta=True,
                            file=sys.stderr) as bar:
-        return sim.run(out, on_step=on_step, warn=warn)
+        return sim.run(out, on_step=on_step, warn=warn, stop=stop)
 
 
 def _report(sim, out, summary, no_plot):

@@ -27,6 +27,13 @@ FIELDS = {   # dataset name -> (Particles attribute, is a vector)
     "InternalEnergy": ("u", False),
     "ParticleIDs": ("ids", False),
 }
+# What the next step reads besides the GADGET fields, so that a resumed run is bitwise the same.
+# Optional on reading: a snapshot from another code simply starts with them at zero.
+RESTART_FIELDS = {
+    "InternalEnergyRate": "dudt",
+    "SoundSpeed": "cs",
+    "SignalSpeed": "vsig",
+}
 
 
 class SnapshotError(ValueError):
@@ -40,6 +47,7 @@ class Snapshot:
     dim: int
     data: dict        # Particles attribute name -> array ((3, N) for vectors)
     parameters: dict  # dotted key -> value
+    schedule: dict    # sphsim_* header attributes: where the run stood in its output schedule
 
     @property
     def n(self):
@@ -50,21 +58,31 @@ def snapshot_path(directory, index):
     return Path(directory) / f"snapshot_{index:04d}.h5"
 
 
-def write_snapshot(path, S, time, step, dim, parameters):
-    """Write state S at `time` to `path` atomically (temporary file, flush, rename)."""
+def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
+    """Write state S at `time` to `path` atomically (temporary file, flush, fsync, rename).
+
+    schedule: the run's position in its output schedule ({name: number}), kept in /Header as
+    sphsim_* attributes so a run can resume from this file.
+    """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with h5py.File(tmp, "w") as f:
             _write_header(f, S, time, step, dim)
+            for key, value in (schedule or {}).items():
+                f["Header"].attrs[f"sphsim_{key}"] = value
             gas = f.create_group("PartType0")
             for name, (attr, vector) in FIELDS.items():
                 arr = getattr(S, attr)
                 gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr)
+            for name, attr in RESTART_FIELDS.items():
+                gas.create_dataset(name, data=getattr(S, attr))
             params = f.create_group("Parameters")
             for key, value in parameters.items():
                 params.attrs[key] = _attr_value(value)
             f.flush()
+        with open(tmp, "rb") as handle:
+            os.fsync(handle.fileno())
         os.replace(tmp, path)
     finally:
         if tmp.exists():
@@ -142,6 +160,11 @@ def _read(f, path):
                                 f"expected {want[::-1]}")
     if not np.all(np.isfinite(data["x"])):
         raise SnapshotError(f"{path}: /PartType0/Coordinates holds NaN or Inf")
+    for name, attr in RESTART_FIELDS.items():
+        data[attr] = gas[name][()] if name in gas else np.zeros(n)
+        if data[attr].shape != (n,):
+            raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape}, expected ({n},)")
     params = {k: _from_attr(v) for k, v in f["Parameters"].attrs.items()} if "Parameters" in f else {}
+    schedule = {k[len("sphsim_"):]: _from_attr(v) for k, v in header.items() if k.startswith("sphsim_")}
     return Snapshot(time=float(header["Time"]), step=int(header.get("Step", 0)),
-                    dim=int(header["Dimension"]), data=data, parameters=params)
+                    dim=int(header["Dimension"]), data=data, parameters=params, schedule=schedule)

@@ -1,6 +1,7 @@
 """Simulation: a scene's particles and forces, the run loop, snapshots and diagnostics."""
 import csv
 import math
+import os
 import time as clock
 from pathlib import Path
 
@@ -10,6 +11,8 @@ from sphsim import io
 from sphsim.config import AUTO, flatten, foreign_sections
 from sphsim.forces import Forces
 from sphsim.integrators import courant_dt, force_dt, leapfrog_step
+from sphsim.neighbours.cell_list import CellListError
+from sphsim.particles import Particles
 from sphsim.scenes import scene_module
 
 DIAGNOSTICS = ["step", "time", "dt", "kinetic_energy", "internal_energy", "potential_energy",
@@ -22,6 +25,29 @@ COURANT_WARN_FACTOR = 5.0
 
 class SimulationError(RuntimeError):
     """A run that cannot go on (a non-finite value); the message says where and when."""
+
+
+class RunInterrupted(RuntimeError):
+    """The run was asked to stop (a signal); its state is in `path`."""
+
+    def __init__(self, path, step, time):
+        super().__init__(f"interrupted at step {step}, t = {time:.6g}; state saved in {path}")
+        self.path, self.step, self.time = path, step, time
+
+
+RESTART_FILE = "restart.h5"
+
+
+def state_from_snapshot(snap):
+    """The Particles a snapshot holds, in its stored order (which a resumed run must keep)."""
+    d = snap.data
+    rho = d["rho"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p_rho2 = np.where(rho > 0, d["P"] / (rho * rho), 0.0)
+    return Particles(x=d["x"].copy(), v=d["v"].copy(), a=d["a"].copy(), m=d["m"].copy(),
+                     rho=rho.copy(), P=d["P"].copy(), P_rho2=p_rho2, u=d["u"].copy(),
+                     cs=d["cs"].copy(), dudt=d["dudt"].copy(), vsig=d["vsig"].copy(),
+                     h=d["h"].copy(), ids=d["ids"].astype(np.int64))
 
 
 def diagnostics(S, forces):
@@ -86,11 +112,19 @@ def resolved_parameters(scene, derived=None):
 class Simulation:
     """A scene ready to run: build with Simulation(scene), then run(output_dir) or advance()."""
 
-    def __init__(self, scene):
+    def __init__(self, scene, start=None):
+        """The scene's initial state, or with `start` (a Snapshot written by a run of this scene)
+        the run resumed exactly where that snapshot left it."""
         self.scene = scene
         module = scene_module(scene.scene)
         self.derived = module.derive(scene)
         self.forces = Forces(scene, self.derived)
+        self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
+        self.resumed_from, self.extra_outputs = start, {}
+        self.last_snapshot_time = None
+        if start is not None:
+            self._resume(start)
+            return
         state, self.extra_outputs = module.initial_state(scene, self.derived)
         self.state, _ = self.forces(state)
         if scene.eos.kind == "ideal_gas" and not self.state.u.any():
@@ -98,9 +132,23 @@ class Simulation:
             self.state.u[:] = scene.eos.n * scene.eos.k * self.state.rho ** (1.0 / scene.eos.n)
             self.state, _ = self.forces(self.state)
         self.step, self.time = 0, 0.0
-        self.last_snapshot_time = None
-        self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
         self._segment, self._segment_start, self._steps_in_segment = 0, 0.0, 0
+        self.next_snapshot = 0
+        check_finite(self.state, 0, 0.0)
+
+    def _resume(self, snap):
+        sched = snap.schedule
+        self.state = state_from_snapshot(snap)
+        self.step, self.time = snap.step, snap.time
+        self._segment, self._segment_start = int(sched["segment"]), float(sched["segment_start"])
+        self._steps_in_segment = int(sched["steps_in_segment"])
+        self.next_snapshot = int(sched["next_snapshot"])
+        self.last_snapshot_time = snap.time
+
+    def schedule(self):
+        """Where the run stands in its output schedule (stored in snapshots for --resume)."""
+        return dict(segment=self._segment, segment_start=self._segment_start,
+                    steps_in_segment=self._steps_in_segment, next_snapshot=self.next_snapshot)
 
     @property
     def adaptive(self):
@@ -153,14 +201,30 @@ class Simulation:
         if lands:
             t_next = t_out
         step_dt = t_next - self.time
-        self.state = leapfrog_step(self.state, step_dt, self.forces)
+        limit = self.courant_dt()
+        courant_number = step_dt / limit * self.scene.time.cfl if limit > 0 else math.inf
+        try:
+            self.state = leapfrog_step(self.state, step_dt, self.forces)
+        except CellListError as err:   # positions went non-finite or flew absurdly far apart
+            self.step, self.time = self.step + 1, t_next   # self.state holds the failed drift
+            check_finite(self.state, self.step, self.time)
+            raise SimulationError(f"{err} at step {self.step}, t = {t_next:.6g}") from None
         self.step += 1
         self.time = t_next
         if lands:
             self._segment, self._segment_start, self._steps_in_segment = self._segment + 1, t_out, 0
         else:
             self._steps_in_segment += 1
-        check_finite(self.state, self.step, self.time)
+        try:
+            check_finite(self.state, self.step, self.time)
+        except SimulationError as err:
+            if courant_number > self.scene.time.cfl and math.isfinite(courant_number):
+                limit = self.scene.time.cfl / courant_number * step_dt
+                raise SimulationError(
+                    f"{err}; the step had Courant number dt v_sig / h = {courant_number:.3g} "
+                    f"(stable below ~{self.scene.time.cfl:g}): set time.dt <= {limit:.2g} or "
+                    f"time.dt: auto") from None
+            raise
         return step_dt, lands
 
     def run_to_end(self):
@@ -169,22 +233,33 @@ class Simulation:
             self.advance()
         return self.state
 
-    def run(self, output_dir, on_step=None, warn=None):
+    def run(self, output_dir, on_step=None, warn=None, stop=None):
         """Run to t_end writing snapshots and diagnostics.csv into output_dir; returns a summary.
 
         warn(message) is called once if a fixed time step breaks the Courant condition.
+        stop() is asked after every step; when it says True the state goes to restart.h5 and
+        RunInterrupted is raised. A non-finite state is saved as failed_step_NNNNNN.h5 beside the
+        snapshots before SimulationError propagates. A run built from a snapshot continues the
+        run in output_dir where that snapshot left it.
         """
         out = Path(output_dir)
         out.mkdir(parents=True, exist_ok=True)
+        resuming = self.resumed_from is not None
         for name, (S, params) in self.extra_outputs.items():
             io.write_snapshot(out / name, S, params["time.t_end"], 0, self.scene.dim, params)
-        writer = RunWriter(out, self.parameters(), self.scene.dim)
+        writer = RunWriter(out, self.parameters(), self.scene.dim,
+                           resume_step=self.step if resuming else None)
         started, warned = clock.perf_counter(), warn is None
         with writer:
-            writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
-            self._snapshot(writer)
+            if not resuming:
+                writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
+                self._snapshot(writer)
             while not self.finished:
-                dt, lands = self.advance()
+                try:
+                    dt, lands = self.advance()
+                except SimulationError:
+                    writer.write(f"failed_step_{self.step:06d}.h5", self.state, self.time, self.step)
+                    raise
                 writer.diagnostics(self.step, self.time, dt, diagnostics(self.state, self.forces))
                 if lands:
                     self._snapshot(writer)
@@ -193,36 +268,68 @@ class Simulation:
                     warned = True
                 if on_step:
                     on_step(self)
+                if stop is not None and not self.finished and stop():
+                    path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
+                    raise RunInterrupted(path, self.step, self.time)
+        (out / RESTART_FILE).unlink(missing_ok=True)
         return dict(steps=self.step, wall=clock.perf_counter() - started,
                     snapshots=writer.snapshots, diagnostics=writer.csv_path)
 
     def _snapshot(self, writer):
-        writer.snapshot(self.state, self.time, self.step)
+        self.next_snapshot += 1
+        path = io.snapshot_path(writer.directory, self.next_snapshot - 1)
+        writer.write(path.name, self.state, self.time, self.step, self.schedule())
+        writer.snapshots.append(path)
         self.last_snapshot_time = self.time
 
 
 class RunWriter:
-    """Snapshots and the diagnostics time series of one run."""
+    """Snapshots and the diagnostics time series of one run (appended to when resuming)."""
 
-    def __init__(self, directory, parameters, dim):
+    def __init__(self, directory, parameters, dim, resume_step=None):
         self.directory, self.parameters, self.dim = Path(directory), parameters, dim
         self.csv_path = self.directory / "diagnostics.csv"
+        self.resume_step = resume_step
         self.snapshots = []
 
     def __enter__(self):
-        self._file = open(self.csv_path, "w", newline="")
+        if self.resume_step is None:
+            self._file = open(self.csv_path, "w", newline="")
+            csv.writer(self._file).writerow(DIAGNOSTICS)
+        else:
+            self._truncate_csv(self.resume_step)
+            self._file = open(self.csv_path, "a", newline="")
         self._csv = csv.writer(self._file)
-        self._csv.writerow(DIAGNOSTICS)
         return self
 
     def __exit__(self, *exc):
         self._file.close()
 
+    def _truncate_csv(self, last_step):
+        """Keep the header and the complete rows up to last_step: a killed run may have written
+        rows past its last snapshot, or half a row."""
+        kept = []
+        if self.csv_path.is_file():
+            lines = self.csv_path.read_text().splitlines(keepends=True)
+            kept = lines[:1]
+            for line in lines[1:]:
+                step = line.split(",", 1)[0]
+                if not line.endswith("\n") or not step.isdigit() or int(step) > last_step:
+                    break
+                kept.append(line)
+        if not kept:
+            kept = [",".join(DIAGNOSTICS) + "\r\n"]
+        tmp = self.csv_path.with_name(f".{self.csv_path.name}.tmp")
+        tmp.write_text("".join(kept))
+        os.replace(tmp, self.csv_path)
+
     def diagnostics(self, step, t, dt, row):
         self._csv.writerow([step, repr(t), repr(dt)] + [repr(float(row[k])) for k in DIAGNOSTICS[3:]])
 
-    def snapshot(self, S, t, step):
-        path = io.snapshot_path(self.directory, len(self.snapshots))
-        io.write_snapshot(path, S, t, step, self.dim, self.parameters)
-        self.snapshots.append(path)
+    def write(self, name, S, t, step, schedule=None):
+        """Write a snapshot file `name` in the run folder; diagnostics are flushed with it."""
         self._file.flush()
+        os.fsync(self._file.fileno())
+        path = self.directory / name
+        io.write_snapshot(path, S, t, step, self.dim, self.parameters, schedule)
+        return path
