@@ -293,6 +293,8 @@ class RunWriter:
         self.snapshots = []
 
     def __enter__(self):
+        for leftover in self.directory.glob(".*.tmp*"):   # a killed writer's half-written file
+            leftover.unlink(missing_ok=True)
         if self.resume_step is None:
             self._file = open(self.csv_path, "w", newline="")
             csv.writer(self._file).writerow(DIAGNOSTICS)
