@@ -276,14 +276,14 @@ def _report(sim, out, summary, no_plot):
     click.echo(f"snapshots:   {len(snaps)} files, {snaps[0]} ... {snaps[-1].name}")
     click.echo(f"diagnostics: {summary['diagnostics']}")
     if not no_plot:
-        from sphsim.plotting import draw_snapshot, profile_error
+        from sphsim.plotting import draw_snapshot, summary_line
 
         final = io.read_snapshot(snaps[-1])
         figure = draw_snapshot(final, out / "final.png")
         click.echo(f"figure:      {figure}")
-        error = profile_error(final)
-        if error is not None:
-            click.echo(f"density profile vs exact toy star: relative L1 error {error:.3%} (r < 0.8 R)")
+        line = summary_line(final)
+        if line:
+            click.echo(line)
 
 
 def _read(snapshot):

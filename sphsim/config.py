@@ -121,6 +121,33 @@ class CollisionConfig:
 
 
 @dataclass(frozen=True)
+class InitialConfig:
+    """Where a toy star starts: a relaxed snapshot, or the random cloud relaxed for relax_time."""
+    from_: str = option("", as_str, key="from")
+    relax_time: float = option(0.0, as_float, non_negative)
+    relax_nu: float = option(1.0, as_float, positive)
+
+
+@dataclass(frozen=True)
+class PerturbationConfig:
+    kind: str = option("none", as_str, one_of("none", "mode", "homologous"))
+    mode: int = option(1, as_int, non_negative)
+    amplitude: float = option(0.0, as_float)
+
+
+@dataclass(frozen=True)
+class ShockTubeConfig:
+    """Sod (1978): left and right states meeting at x = 0 (physics.md section 5)."""
+    rho_left: float = option(1.0, as_float, positive)
+    p_left: float = option(1.0, as_float, positive)
+    rho_right: float = option(0.125, as_float, positive)
+    p_right: float = option(0.1, as_float, positive)
+    n_left: int = option(400, as_int, at_least_one)
+    half_width: float = option(1.0, as_float, positive)
+    h_factor: float = option(1.2, as_float, positive)
+
+
+@dataclass(frozen=True)
 class EosConfig:
     kind: str = option("polytropic", as_str)
     k: float = option(0.1, as_float, positive)
@@ -178,6 +205,9 @@ class Scene:
     kernel: KernelConfig = KernelConfig()
     time: TimeConfig = TimeConfig()
     output: OutputConfig = OutputConfig()
+    initial: InitialConfig = InitialConfig()
+    perturbation: PerturbationConfig = PerturbationConfig()
+    shock_tube: ShockTubeConfig = ShockTubeConfig()
     star1: StarSpec = StarSpec(n=400, mass=4.0, radius=0.75, seed=1)
     star2: StarSpec = StarSpec(n=100, mass=1.0, radius=0.5, seed=2)
     collision: CollisionConfig = CollisionConfig()

@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sphsim.analytic import profile_l1_error, toy_star_density  # noqa: E402
+from sphsim.analytic import profile_l1_error, sod_solution, toy_star_density  # noqa: E402
 
 
 def exact_star(parameters):
@@ -31,20 +31,86 @@ def profile_error(snapshot):
     return profile_l1_error(r, snapshot.data["rho"], *star)
 
 
+SHOCK_TUBE_WINDOW = 0.5   # compared with the exact solution on |x| < 0.5, away from the free ends
+
+
+def shock_tube_errors(snapshot):
+    """Relative L1 errors sum|q - q_exact| / sum|q_exact| of density, velocity, pressure and
+    internal energy on |x| < 0.5 against the exact Riemann solution."""
+    x, d = snapshot.data["x"][0], snapshot.data
+    inside = np.abs(x) < SHOCK_TUBE_WINDOW
+    exact = sod_solution(x[inside], snapshot.time, **_sod_state(snapshot.parameters))
+    sph = (d["rho"][inside], d["v"][0][inside], d["P"][inside], d["u"][inside])
+    return {name: float(np.abs(a - b).sum() / np.abs(b).sum())
+            for name, a, b in zip(("density", "velocity", "pressure", "internal energy"), sph, exact)}
+
+
+def _sod_state(p):
+    return dict(rho_l=p["shock_tube.rho_left"], p_l=p["shock_tube.p_left"], rho_r=p["shock_tube.rho_right"],
+                p_r=p["shock_tube.p_right"], gamma=p["eos.gamma"] if p["eos.gamma"] != "auto" else 1 + 1 / p["eos.n"])
+
+
+def summary_line(snapshot):
+    """One line comparing a snapshot with its exact solution, or None."""
+    if snapshot.parameters.get("scene") == "shock_tube":
+        if snapshot.time <= 0:
+            return None
+        errors = shock_tube_errors(snapshot)
+        return "shock tube vs exact Riemann solution, relative L1 (|x| < 0.5): " + \
+            ", ".join(f"{k} {v:.2%}" for k, v in errors.items())
+    error = profile_error(snapshot)
+    if error is None or not np.isfinite(error):
+        return None
+    return f"density profile vs exact toy star: relative L1 error {error:.3%} (r < 0.8 R)"
+
+
 def draw_snapshot(snapshot, path):
-    """Save the two-panel figure of `snapshot` to `path` (PNG, written atomically)."""
-    x, rho, dim = snapshot.data["x"], snapshot.data["rho"], snapshot.dim
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
-    _particles_panel(left, x, rho, dim)
-    _profile_panel(right, x, rho, snapshot)
-    kernel = snapshot.parameters.get("kernel.kind", "?")
-    fig.suptitle(f"t = {snapshot.time:.4g}   N = {snapshot.n}   {dim}D   kernel: {kernel}")
+    """Save the figure of `snapshot` to `path` (PNG, written atomically)."""
+    if snapshot.parameters.get("scene") == "shock_tube":
+        fig = _shock_tube_figure(snapshot)
+    else:
+        fig = _star_figure(snapshot)
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
     fig.savefig(tmp, dpi=110)
     plt.close(fig)
     os.replace(tmp, path)
     return path
+
+
+def _star_figure(snapshot):
+    """Particles coloured by density beside the radial profile against the exact star."""
+    x, rho, dim = snapshot.data["x"], snapshot.data["rho"], snapshot.dim
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
+    _particles_panel(left, x, rho, dim)
+    _profile_panel(right, x, rho, snapshot)
+    kernel = snapshot.parameters.get("kernel.kind", "?")
+    fig.suptitle(f"t = {snapshot.time:.4g}   N = {snapshot.n}   {dim}D   kernel: {kernel}")
+    return fig
+
+
+def _shock_tube_figure(snapshot):
+    """Density, velocity, pressure and internal energy against the exact Riemann solution."""
+    x, d = snapshot.data["x"][0], snapshot.data
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
+    xx = np.linspace(-SHOCK_TUBE_WINDOW, SHOCK_TUBE_WINDOW, 2001)
+    exact = sod_solution(xx, snapshot.time, **_sod_state(snapshot.parameters)) if snapshot.time > 0 else None
+    errors = shock_tube_errors(snapshot) if snapshot.time > 0 else {}
+    sph = (d["rho"], d["v"][0], d["P"], d["u"])
+    for n, (ax, name) in enumerate(zip(axes.flat, ("density", "velocity", "pressure", "internal energy"))):
+        shown = np.abs(x) < 1.1 * SHOCK_TUBE_WINDOW   # the free ends of the tube are not compared
+        ax.plot(x[shown], sph[n][shown], ".", ms=3, label="SPH")
+        if exact is not None:
+            ax.plot(xx, exact[n], "k-", lw=1.2, label="exact (Toro ch. 4)")
+        ax.set_xlim(-SHOCK_TUBE_WINDOW * 1.1, SHOCK_TUBE_WINDOW * 1.1)
+        ax.set_xlabel("x")
+        ax.set_ylabel(name)
+        if name in errors:
+            ax.set_title(f"{name}: relative L1 error {errors[name]:.2%}")
+        ax.legend(loc="best")
+    fig.suptitle(f"Sod shock tube, t = {snapshot.time:.4g}, N = {snapshot.n}, "
+                 f"kernel: {snapshot.parameters.get('kernel.kind', '?')}")
+    return fig
 
 
 def _particles_panel(ax, x, rho, dim):

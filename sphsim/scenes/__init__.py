@@ -11,9 +11,11 @@ import importlib
 SCENES = {
     "toy_star": "sphsim.scenes.toy_star",
     "collision": "sphsim.scenes.collision",
+    "shock_tube": "sphsim.scenes.shock_tube",
 }
 
-ALL_SECTIONS = ("particles", "star", "star1", "star2", "collision")
+ALL_SECTIONS = ("particles", "star", "initial", "perturbation", "star1", "star2", "collision",
+                "shock_tube")
 
 
 def scene_module(name):

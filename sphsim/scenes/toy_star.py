@@ -18,7 +18,7 @@ from sphsim.particles import new_particles
 NEIGHBOURS_WITHIN_2H = 1000.0 * (0.08 / 0.75) ** 2
 
 
-SECTIONS = ("particles", "star")
+SECTIONS = ("particles", "star", "initial", "perturbation")
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,61 @@ def random_in_ball(rng, n, dim, radius):
 
 
 def initial_state(scene, derived):
+    """The random cloud; or a relaxed star (from a snapshot, or relaxed now) given a perturbation."""
     n = scene.particles.n
-    rng = np.random.default_rng(scene.particles.seed)
-    x = random_in_ball(rng, n, scene.dim, scene.star.radius)
-    return new_particles(x, np.zeros((3, n)), np.full(n, scene.star.mass / n), derived.h), {}
+    start = scene.initial
+    if start.from_:
+        S = _from_snapshot(start.from_, scene)
+    else:
+        rng = np.random.default_rng(scene.particles.seed)
+        x = random_in_ball(rng, n, scene.dim, scene.star.radius)
+        S = new_particles(x, np.zeros((3, n)), np.full(n, scene.star.mass / n), derived.h)
+        if start.relax_time > 0:
+            S = _relaxed(scene, derived)
+    S.v[:] = perturbation_velocity(S.x, scene, derived)
+    return S, {}
+
+
+def _relaxed(scene, derived):
+    """The scene's cloud after a damped collapse of relax_time (dt: auto), at rest."""
+    from sphsim.config import scene_from_dict
+    from sphsim.simulation import Simulation
+
+    relax = scene_from_dict({
+        "dim": scene.dim, "effects": ["pressure", "toy_gravity", "damping"],
+        "particles": {"n": scene.particles.n, "seed": scene.particles.seed},
+        "star": {"mass": scene.star.mass, "radius": scene.star.radius},
+        "eos": {"kind": "polytropic", "k": scene.eos.k, "n": scene.eos.n},
+        "toy_gravity": {"lambda": derived.lam}, "damping": {"nu": scene.initial.relax_nu},
+        "kernel": {"kind": scene.kernel.kind, "h": derived.h},
+        "time": {"t_end": scene.initial.relax_time, "dt": "auto"},
+        "output": {"every": scene.initial.relax_time}})
+    S = Simulation(relax).run_to_end()
+    return new_particles(S.x, np.zeros_like(S.v), S.m, S.h, u=S.u, ids=S.ids)
+
+
+def _from_snapshot(path, scene):
+    from sphsim.config import ConfigError
+    from sphsim.io import SnapshotError, read_snapshot
+
+    try:
+        snap = read_snapshot(path)
+    except SnapshotError as err:
+        raise ConfigError(f"initial.from: {err}") from None
+    if snap.dim != scene.dim or snap.n != scene.particles.n:
+        raise ConfigError(f"initial.from: {path} holds {snap.n} particles in {snap.dim}D, "
+                          f"the scene asks for {scene.particles.n} in {scene.dim}D")
+    d = snap.data
+    return new_particles(d["x"], np.zeros_like(d["v"]), d["m"], d["h"], u=d["u"], ids=d["ids"])
+
+
+def perturbation_velocity(x, scene, derived):
+    """v of the perturbation: amplitude P'_{m+1}(x/R) along x (1D mode m), or amplitude x."""
+    from sphsim.analytic import mode_velocity
+
+    p, v = scene.perturbation, np.zeros_like(x)
+    if p.kind == "mode":
+        v[0] = p.amplitude * mode_velocity(x[0], p.mode, derived.radius)
+    elif p.kind == "homologous":
+        v[: scene.dim] = p.amplitude * x[: scene.dim]
+    return v

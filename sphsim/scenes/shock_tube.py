@@ -1,0 +1,44 @@
+"""The Sod (1978) shock tube in 1D: two ideal-gas states at rest meeting at x = 0.
+
+Equal-mass particles on two lattices (spacing m/rho on each side) from -half_width to
++half_width, so the density jump is carried by the spacing. The tube is wide enough (default
++-1) that its free ends stay outside the region compared with the exact solution (|x| < 0.5)
+up to t = 0.2. Fixed h = h_factor x the right (coarser) spacing: both sides have neighbours.
+"""
+import numpy as np
+
+from sphsim.config import ConfigError
+from sphsim.particles import new_particles
+from sphsim.scenes.toy_star import Derived
+
+SECTIONS = ("shock_tube",)
+
+
+def _spacings(tube):
+    dx_left = tube.half_width / tube.n_left
+    return dx_left, dx_left * tube.rho_left / tube.rho_right   # equal particle masses
+
+
+def derive(scene):
+    tube = scene.shock_tube
+    if scene.dim != 1:
+        raise ConfigError("dim: the shock tube is 1D (got dim = %d)" % scene.dim)
+    dx_left, dx_right = _spacings(tube)
+    h = tube.h_factor * dx_right if scene.kernel.h == "auto" else float(scene.kernel.h)
+    return Derived(lam=0.0, h=h, mass=0.0, radius=0.0,
+                   extra={"shock_tube.particle_mass": tube.rho_left * dx_left,
+                          "shock_tube.dx_left": dx_left, "shock_tube.dx_right": dx_right})
+
+
+def initial_state(scene, derived):
+    tube = scene.shock_tube
+    dx_left, dx_right = _spacings(tube)
+    left = -np.arange(0.5, tube.n_left) * dx_left
+    right = np.arange(0.5, tube.half_width / dx_right) * dx_right
+    x = np.zeros((3, left.size + right.size))
+    x[0] = np.concatenate([left[::-1], right])
+    gamma = 1.0 + 1.0 / scene.eos.n if scene.eos.gamma == "auto" else scene.eos.gamma
+    u = np.where(x[0] < 0, tube.p_left / ((gamma - 1) * tube.rho_left),
+                 tube.p_right / ((gamma - 1) * tube.rho_right))
+    m = np.full(x.shape[1], tube.rho_left * dx_left)
+    return new_particles(x, np.zeros_like(x), m, derived.h, u=u), {}
