@@ -131,6 +131,7 @@ SCENES = {
     "collapse.yaml": ["time.t_end=2"],
     "collapse_1200.yaml": ["time.t_end=1"],
     "collide.yaml": ["star1.n=100", "star2.n=25", "collision.relax_time=2", "time.t_end=0.5"],
+    "sod.yaml": ["time.t_end=0.05"],
 }
 
 
