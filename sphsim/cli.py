@@ -91,6 +91,30 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
 
 
 @main.command()
+@click.option("--quick", is_flag=True, help="CI-sized runs (tens of seconds in all).")
+@click.option("--output", "-o", type=click.Path(file_okay=False), default="output/verify", show_default=True)
+@click.option("--case", "only", multiple=True, help="Run only this case (repeatable; names in the table).")
+def verify(quick, output, only):
+    """Run every verification case against its exact solution: one table, a figure per case."""
+    import csv
+
+    from sphsim.verify import cases, format_table, run_all
+
+    known = [name for name, _ in cases(quick)]
+    for name in only:
+        if name not in known:
+            raise InputError(f"--case: unknown case {name!r} (known: {', '.join(known)})")
+    rows = run_all(output, quick=quick, only=set(only) or None)
+    click.echo(format_table(rows))
+    table = Path(output) / "verify.csv"
+    with open(table, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    click.echo(f"\ntable: {table}\nfigures: {Path(output)}/*.png")
+
+
+@main.command()
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Movie path (default: DIR/movie.mp4 or .gif).")
 @click.option("--fps", type=click.IntRange(min=1), default=12, show_default=True)

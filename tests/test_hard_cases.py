@@ -132,6 +132,9 @@ SCENES = {
     "collapse_1200.yaml": ["time.t_end=1"],
     "collide.yaml": ["star1.n=100", "star2.n=25", "collision.relax_time=2", "time.t_end=0.5"],
     "sod.yaml": ["time.t_end=0.05"],
+    "toystar_1d_modes.yaml": ["initial.relax_time=1", "time.t_end=0.5"],
+    "toystar_1d_nonlinear.yaml": ["initial.relax_time=1", "time.t_end=0.5"],
+    "breathing_2d.yaml": ["particles.n=400", "initial.relax_time=1", "time.t_end=0.3"],
 }
 
 
