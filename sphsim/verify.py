@@ -29,10 +29,22 @@ def row(case, quantity, sph, exact, wall):
                 wall_s=float(wall))
 
 
-def relaxed_star(dim, n, relax_time=15.0, kernel="truncated_gaussian", **extra):
+def knob_sections(dim, n, knobs):
+    """Scene sections for the accuracy knobs: kernel, h as a factor of the auto rule, Courant factor."""
+    from sphsim.scenes.toy_star import auto_smoothing_length
+
+    knobs = knobs or {}
+    h = knobs.get("h_factor", 1.0) * auto_smoothing_length(0.75, n, dim)
+    return dict(kernel={"kind": knobs.get("kernel", "truncated_gaussian"), "h": h},
+                time={"dt": "auto", "cfl": knobs.get("cfl", 0.3)})
+
+
+def relaxed_star(dim, n, relax_time=15.0, kernel="truncated_gaussian", knobs=None, **extra):
     """Scene sections for a toy star (M = 2, R = 0.75, k = 0.1, n = 1) relaxed before t = 0."""
-    sections = dict(dim=dim, particles={"n": n}, kernel={"kind": kernel},
-                    initial={"relax_time": relax_time, "relax_nu": 1.0}, time={"dt": "auto"})
+    sections = dict(dim=dim, particles={"n": n}, initial={"relax_time": relax_time, "relax_nu": 1.0},
+                    **knob_sections(dim, n, {"kernel": kernel, **(knobs or {})}))
+    if "time" in extra:
+        extra = {**extra, "time": {**sections["time"], **extra["time"]}}
     return {**sections, **extra}
 
 
@@ -58,11 +70,12 @@ def zero_crossing_period(t, a):
 
 # -- cases ----------------------------------------------------------------------------------------
 
-def static_profile(dim, n, out):
+def static_profile(dim, n, out, knobs=None):
     """The damped collapse settles into rho = lambda/(4k) (R^2 - r^2): relative L1 error."""
     started = time.perf_counter()
-    sim = Simulation(scene_from_dict(dict(dim=dim, particles={"n": n}, time={"dt": "auto", "t_end": 20.0},
-                                          output={"every": 20.0})))
+    sections = knob_sections(dim, n, knobs)
+    sections["time"].update(t_end=20.0)
+    sim = Simulation(scene_from_dict(dict(dim=dim, particles={"n": n}, output={"every": 20.0}, **sections)))
     S = sim.run_to_end()
     r = np.sqrt((S.x**2).sum(axis=0))
     error = analytic.profile_l1_error(r, S.rho, sim.derived.lam, 0.1, 1.0, sim.derived.radius)
@@ -81,14 +94,15 @@ def mode_measure(m, radius):
     return lambda S: float(np.sum(S.m * S.v[0] * phi(S)) / np.sum(S.m * phi(S) ** 2))
 
 
-def linear_mode(m, n, out, periods=4.0, amplitude=0.02):
+def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
     """1D star (gamma = 2), nu = 0, given v = amplitude P'_{m+1}(x/R): its frequency."""
     started = time.perf_counter()
     probe = Simulation(scene_from_dict(relaxed_star(1, n, relax_time=0.0)))
     lam, radius = probe.derived.lam, probe.derived.radius
     omega = analytic.mode_frequency(lam, 2.0, m)
     sim = Simulation(scene_from_dict(relaxed_star(
-        1, n, effects=["pressure", "toy_gravity"], perturbation={"kind": "mode", "mode": m, "amplitude": amplitude},
+        1, n, knobs=knobs, effects=["pressure", "toy_gravity"],
+        perturbation={"kind": "mode", "mode": m, "amplitude": amplitude},
         damping={"nu": 0.0}, time={"dt": "auto", "t_end": periods * 2 * math.pi / omega},
         output={"every": periods * 2 * math.pi / omega})))
     t, a = record(sim, mode_measure(m, radius))
@@ -139,7 +153,7 @@ def homologous(dim, n, out, a0, periods, case):
     return rows
 
 
-def shock_tube(n_left, out):
+def shock_tube(n_left, out, knobs=None):
     """Sod at t = 0.2: relative L1 errors of density, velocity, pressure, internal energy."""
     from sphsim.config import load_scene
     from sphsim.io import read_snapshot
@@ -147,7 +161,11 @@ def shock_tube(n_left, out):
 
     started = time.perf_counter()
     config = Path(__file__).parent / "configs" / "sod.yaml"
-    scene = load_scene(config, [f"shock_tube.n_left={n_left}", f"output.dir={out}/sod", "output.every=0.2"])
+    knobs = knobs or {}
+    scene = load_scene(config, [f"shock_tube.n_left={n_left}", f"output.dir={out}/sod", "output.every=0.2",
+                                f"shock_tube.h_factor={1.2 * knobs.get('h_factor', 1.0)}",
+                                f"kernel.kind={knobs.get('kernel', 'cubic_spline')}",
+                                f"time.cfl={knobs.get('cfl', 0.3)}"])
     sim = Simulation(scene)
     summary = sim.run(Path(out) / "sod")
     wall = time.perf_counter() - started
