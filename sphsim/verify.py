@@ -48,6 +48,20 @@ def relaxed_star(dim, n, relax_time=15.0, kernel="truncated_gaussian", knobs=Non
     return {**sections, **extra}
 
 
+def time_series_figure(path, t, sph, exact, sph_label, exact_label, ylabel, title):
+    """SPH against the exact curve over time, saved as PNG."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 3.8), constrained_layout=True)
+    ax.plot(t, sph, label=sph_label)
+    ax.plot(t, exact, "k--", lw=1, label=exact_label)
+    ax.set_xlabel("t")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc="lower left")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
 def record(sim, measure):
     """Advance to t_end, returning times and measure(state) after every step (and at t = 0)."""
     times, values = [sim.time], [measure(sim.state)]
@@ -108,16 +122,9 @@ def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
     t, a = record(sim, mode_measure(m, radius))
     measured = 2 * math.pi / zero_crossing_period(t, a)
     wall = time.perf_counter() - started
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), constrained_layout=True)
-    ax.plot(t, a, label="SPH: velocity projected on the mode")
-    ax.plot(t, a[0] * np.cos(omega * t), "k--", lw=1, label=f"exact frequency omega = {omega:.4f}")
-    ax.set_xlabel("t")
-    ax.set_ylabel("mode amplitude")
-    ax.set_title(f"1D mode m = {m}, N = {n}: omega SPH {measured:.4f} vs exact {omega:.4f}")
-    ax.legend(loc="lower left")
-    fig.savefig(Path(out) / f"mode_{m}.png", dpi=100)
-    plt.close(fig)
+    time_series_figure(Path(out) / f"mode_{m}.png", t, a, a[0] * np.cos(omega * t),
+                       "SPH: velocity projected on the mode", f"exact frequency omega = {omega:.4f}",
+                       "mode amplitude", f"1D mode m = {m}, N = {n}: omega SPH {measured:.4f} vs exact {omega:.4f}")
     return [row(f"1D linear mode m = {m}, N = {n}", "omega", measured, omega, wall)]
 
 
@@ -140,16 +147,9 @@ def homologous(dim, n, out, a0, periods, case):
     if dim == 2:
         period_exact = math.pi / math.sqrt(lam)   # exact at every amplitude when (gamma - 1) d = 2
     rows.append(row(case, "period", period_sph, period_exact, wall))
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), constrained_layout=True)
-    ax.plot(t, a, label="SPH: A = sum m x.v / sum m x^2")
-    ax.plot(t, A, "k--", lw=1, label="exact (H, C, A equations)")
-    ax.set_xlabel("t")
-    ax.set_ylabel("A(t)")
-    ax.set_title(f"{case}: period SPH {period_sph:.4f}, exact {period_exact:.4f}")
-    ax.legend(loc="lower left")
-    fig.savefig(Path(out) / f"homologous_{dim}d.png", dpi=100)
-    plt.close(fig)
+    time_series_figure(Path(out) / f"homologous_{dim}d.png", t, a, A, "SPH: A = sum m x.v / sum m x^2",
+                       "exact (H, C, A equations)", "A(t)",
+                       f"{case}: period SPH {period_sph:.4f}, exact {period_exact:.4f}")
     return rows
 
 

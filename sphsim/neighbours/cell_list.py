@@ -43,7 +43,8 @@ def build_cells(x, dim, cell_size):
     if n_grid <= _DENSE_CELLS_PER_PARTICLE * x.shape[1] + 64:
         extent += [1] * (3 - dim)
         keys = _keys(coords, extent)
-        order, cell_of, rows = _dense_cells(keys, coords, np.array(extent, dtype=np.int64), dim)
+        order, cell_of, cell_coords, start = _dense_cells(keys, coords, np.array(extent, dtype=np.int64), dim)
+        rows = _dense_rows(_row_keys(cell_coords, np.array(extent, dtype=np.int64), dim), start)
         return Cells(order=order, cell_of=cell_of, rows=rows)
     if n_grid >= _KEY_LIMIT:
         coords = np.array([_compress(c) for c in coords])
@@ -57,7 +58,12 @@ def build_cells(x, dim, cell_size):
     cell_start = np.r_[first, len(keys)].astype(np.int64)
     cell_coords = np.zeros((3, len(first)), dtype=np.int64)
     cell_coords[:dim] = coords[:, order[first]]
-    rows = _row_ranges(keys[first], cell_coords, np.array(extent, dtype=np.int64), cell_start, dim)
+    key_rows = _row_keys(cell_coords, np.array(extent, dtype=np.int64), dim)
+    # Occupied cells only: binary search of each row's key range among the occupied keys
+    # (an empty row's range [-1, -2] finds nothing).
+    lo = np.searchsorted(keys[first], key_rows[..., 0], side="left")
+    hi = np.searchsorted(keys[first], key_rows[..., 1], side="right")
+    rows = np.stack([cell_start[lo], cell_start[np.maximum(hi, lo)]], axis=-1)
     return Cells(order=order, cell_of=cell_of.astype(np.int64), rows=rows)
 
 
@@ -107,7 +113,8 @@ def _keys(coords, extent):
 
 @jit
 def _dense_cells(keys, coords, extent, dim):
-    """Counting sort by key, then rows straight from the per-key start offsets."""
+    """Counting sort by key: (order, cell index of each sorted particle, occupied cells'
+    coordinates (3, n_cells), start offset of every key of the dense grid (n_keys + 1))."""
     n, n_keys = keys.shape[0], extent[0] * extent[1] * extent[2]
     start = np.zeros(n_keys + 1, dtype=np.int64)
     for i in range(n):
@@ -120,54 +127,49 @@ def _dense_cells(keys, coords, extent, dim):
         order[fill[keys[i]]] = i
         fill[keys[i]] += 1
     cell_of = np.empty(n, dtype=np.int64)
-    firsts = np.empty(n, dtype=np.int64)   # sorted index of each occupied cell's first particle
+    cell_coords = np.zeros((3, n), dtype=np.int64)
     n_cells = 0
     for s in range(n):
         if s == 0 or keys[order[s]] != keys[order[s - 1]]:
-            firsts[n_cells] = s
+            for k in range(dim):
+                cell_coords[k, n_cells] = coords[k, order[s]]
             n_cells += 1
         cell_of[s] = n_cells - 1
-    nx, ny, nz = extent[0], extent[1], extent[2]
-    dy_max = 1 if dim > 1 else 0
-    dz_max = 1 if dim > 2 else 0
-    rows = np.zeros((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
-    for c in range(n_cells):
-        first = order[firsts[c]]
-        cx = coords[0, first]
-        cy = coords[1, first] if dim > 1 else 0
-        cz = coords[2, first] if dim > 2 else 0
-        r = 0
-        for dz in range(-dz_max, dz_max + 1):
-            for dy in range(-dy_max, dy_max + 1):
-                yy, zz = cy + dy, cz + dz
-                if 0 <= yy < ny and 0 <= zz < nz:
-                    base = nx * (yy + ny * zz)
-                    rows[c, r, 0] = start[base + max(cx - 1, 0)]
-                    rows[c, r, 1] = start[base + min(cx + 1, nx - 1) + 1]
-                r += 1
-    return order, cell_of, rows
+    return order, cell_of, cell_coords[:, :n_cells], start
 
 
 @jit
-def _row_ranges(cell_keys, cell_coords, extent, cell_start, dim):
-    """For each cell, the particle range of each of its 3^(d-1) neighbour rows along x."""
-    n_cells = cell_keys.shape[0]
+def _dense_rows(key_rows, start):
+    """Particle ranges of key ranges on the dense grid: O(1) each through the start offsets."""
+    rows = np.zeros_like(key_rows)
+    for c in range(key_rows.shape[0]):
+        for r in range(key_rows.shape[1]):
+            if key_rows[c, r, 0] >= 0:
+                rows[c, r, 0] = start[key_rows[c, r, 0]]
+                rows[c, r, 1] = start[key_rows[c, r, 1] + 1]
+    return rows
+
+
+@jit
+def _row_keys(cell_coords, extent, dim):
+    """For each cell, the inclusive key range [first, last] of each of its 3^(d-1) neighbour rows
+    along x; a row outside the grid gets the empty range [-1, -2]."""
+    n_cells = cell_coords.shape[1]
     nx, ny, nz = extent[0], extent[1], extent[2]
     dy_max = 1 if dim > 1 else 0
     dz_max = 1 if dim > 2 else 0
-    rows = np.zeros((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
+    rows = np.empty((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
     for c in range(n_cells):
         cx, cy, cz = cell_coords[0, c], cell_coords[1, c], cell_coords[2, c]
         r = 0
         for dz in range(-dz_max, dz_max + 1):
             for dy in range(-dy_max, dy_max + 1):
                 yy, zz = cy + dy, cz + dz
+                rows[c, r, 0], rows[c, r, 1] = -1, -2
                 if 0 <= yy < ny and 0 <= zz < nz:
                     base = nx * (yy + ny * zz)
-                    lo = np.searchsorted(cell_keys, base + max(cx - 1, 0), side="left")
-                    hi = np.searchsorted(cell_keys, base + min(cx + 1, nx - 1), side="right")
-                    rows[c, r, 0] = cell_start[lo]
-                    rows[c, r, 1] = cell_start[hi]
+                    rows[c, r, 0] = base + max(cx - 1, 0)
+                    rows[c, r, 1] = base + min(cx + 1, nx - 1)
                 r += 1
     return rows
 
