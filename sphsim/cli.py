@@ -14,13 +14,20 @@ from sphsim.config import ConfigError, load_scene
 SNAPSHOT_GLOB = "snapshot_*.h5"
 
 
-class InputError(click.ClickException):
-    """Bad input: printed as one 'Error: ...' line, exit status 2."""
+class OneLineError(click.ClickException):
+    """Printed as one 'Error: ...' line whatever the message holds (a path with a newline)."""
+
+    def __init__(self, message):
+        super().__init__(" ".join(str(message).splitlines()))
+
+
+class InputError(OneLineError):
+    """Bad input: exit status 2."""
 
     exit_code = 2
 
 
-class RunFailed(click.ClickException):
+class RunFailed(OneLineError):
     exit_code = 1
 
 
@@ -166,6 +173,9 @@ def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, re
                         f"(t = {sim.last_snapshot_time:.6g}) kept in {out}") from None
     except RunInterrupted as err:
         raise Interrupted(f"{err}; continue with the same command and --resume {out}") from None
+    except MemoryError:
+        raise RunFailed(f"out of memory at step {sim.step}, t = {sim.time:.6g}; snapshots up to "
+                        f"t = {sim.last_snapshot_time:.6g} kept in {out}") from None
     finally:
         restore()
     _report(sim, out, summary, no_plot)
@@ -173,7 +183,7 @@ def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, re
         click.echo(f"movie:       {_movie(out)}")
 
 
-class Interrupted(click.ClickException):
+class Interrupted(OneLineError):
     exit_code = 130
 
 
@@ -236,10 +246,13 @@ def _load(config, overrides, output, threads):
 
 def _simulation(scene, start=None):
     from sphsim.neighbours.cell_list import CellListError
-    from sphsim.simulation import Simulation, SimulationError
+    from sphsim.simulation import Simulation, SimulationError, check_memory
 
     try:
+        check_memory(scene)
         return Simulation(scene, start)
+    except MemoryError as err:
+        raise InputError(f"initial state: out of memory ({err})") from None
     except (CellListError, SimulationError) as err:
         raise InputError(f"initial state: {err}") from None
     except ConfigError as err:   # found while building the initial state (a relaxed star's file)

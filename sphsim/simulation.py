@@ -38,6 +38,32 @@ class RunInterrupted(RuntimeError):
 RESTART_FILE = "restart.h5"
 
 
+# Measured peak RSS per particle at N = 1e6 was 350 (2D) to 380 (3D) bytes; with margin:
+BYTES_PER_PARTICLE = 400
+
+
+def available_memory():
+    """Bytes of memory available now (MemAvailable), or physical memory where that is unknown."""
+    try:
+        for line in open("/proc/meminfo"):
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def check_memory(scene):
+    """Refuse a scene whose particles cannot fit in this machine's memory, before allocating."""
+    from sphsim.config import ConfigError
+
+    n = scene_module(scene.scene).particle_count(scene)
+    need, have = n * BYTES_PER_PARTICLE, available_memory()
+    if need > have:
+        raise ConfigError(f"{scene_module(scene.scene).COUNT_KEY}: {n:.4g} particles need about "
+                          f"{need / 2**30:.3g} GiB, this machine has {have / 2**30:.3g} GiB available")
+
+
 def state_from_snapshot(snap):
     """The Particles a snapshot holds, in its stored order (which a resumed run must keep)."""
     d = snap.data

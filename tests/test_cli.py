@@ -121,6 +121,9 @@ BAD_SETS = [
     (["eos.k=nan"], ["eos.k", "finite"]),
     (["particles.n"], ["--set", "KEY=VALUE"]),
     (["particles=3"], ["particles", "mapping"]),
+    # found by the deep hypothesis campaign: a memory bomb and a newline in a path
+    (["particles.n=16268435124"], ["particles.n", "GiB", "available"]),
+    (["initial.from='a\nb.h5'"], ["initial.from", "no such snapshot file"]),
 ]
 
 

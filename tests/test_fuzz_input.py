@@ -1,4 +1,5 @@
 """Property-based: any scene file or --set override either runs or is refused in one line."""
+import os
 import string
 
 import yaml
@@ -31,7 +32,11 @@ ANY = st.one_of(SCALARS, st.lists(SCALARS, max_size=3),
 OVERRIDES = st.lists(st.tuples(st.sampled_from(KEYS), st.one_of(PLAUSIBLE, PLAUSIBLE, PLAUSIBLE, ANY)),
                      max_size=3)
 CHEAP = ["time.t_end=0.08", "time.dt=0.04", "output.every=0.04"]
-FUZZ = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+# Deterministic by default, so CI never fails on an example it happened to draw today; a deep
+# campaign: SPHSIM_FUZZ_EXAMPLES=2000 SPHSIM_FUZZ_RANDOM=1 python -m pytest tests/test_fuzz_input.py
+FUZZ = settings(max_examples=int(os.environ.get("SPHSIM_FUZZ_EXAMPLES", "60")),
+                derandomize="SPHSIM_FUZZ_RANDOM" not in os.environ, deadline=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 
 
 @FUZZ

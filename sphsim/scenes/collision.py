@@ -25,6 +25,14 @@ SECTIONS = ("star1", "star2", "collision")
 RELAXED_FILES = ("relaxed_star1.h5", "relaxed_star2.h5")
 
 
+COUNT_KEY = "star1.n"
+
+
+def particle_count(scene):
+    """How many particles the scene makes (checked against memory before any is allocated)."""
+    return scene.star1.n + scene.star2.n
+
+
 def derive(scene):
     s1, s2, eos, d = scene.star1, scene.star2, scene.eos, scene.dim
     lam = scene.toy_gravity.lam

@@ -19,6 +19,16 @@ def _spacings(tube):
     return dx_left, dx_left * tube.rho_left / tube.rho_right   # equal particle masses
 
 
+COUNT_KEY = "shock_tube.n_left"
+
+
+def particle_count(scene):
+    """How many particles the tube holds (checked against memory before any is allocated)."""
+    tube = scene.shock_tube
+    dx_left, dx_right = _spacings(tube)
+    return tube.n_left + int(tube.half_width / dx_right) + 1
+
+
 def derive(scene):
     tube = scene.shock_tube
     if scene.dim != 1:

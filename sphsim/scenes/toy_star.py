@@ -35,6 +35,14 @@ def auto_smoothing_length(radius, n, dim):
     return 0.5 * radius * (NEIGHBOURS_WITHIN_2H / n) ** (1.0 / dim)
 
 
+COUNT_KEY = "particles.n"
+
+
+def particle_count(scene):
+    """How many particles the scene makes (checked against memory before any is allocated)."""
+    return scene.particles.n
+
+
 def derive(scene):
     star, eos, d = scene.star, scene.eos, scene.dim
     lam = scene.toy_gravity.lam
