@@ -8,6 +8,20 @@ def _mass_factor(n, d):
     return math.gamma(n + 1 + d / 2) / math.gamma(n + 1)
 
 
+def checked_lambda(mass, radius, k, n, d, keys):
+    """toy_star_lambda, or a ConfigError naming `keys` when it overflows (n -> 0)."""
+    from sphsim.config import ConfigError
+
+    try:
+        lam = toy_star_lambda(mass, radius, k, n, d)
+    except (OverflowError, ZeroDivisionError):
+        lam = math.inf
+    if not (math.isfinite(lam) and lam > 0):
+        raise ConfigError(f"{keys}: the lambda that holds this star is not a finite number "
+                          f"(M = {mass:g}, R = {radius:g}, k = {k:g}, n = {n:g}); give toy_gravity.lambda")
+    return lam
+
+
 def toy_star_lambda(mass, radius, k, n, d):
     """lambda that holds a polytrope (P = k rho^(1+1/n)) of `mass` at `radius` in d dimensions.
 

@@ -253,6 +253,9 @@ def _simulation(scene, start=None):
         return Simulation(scene, start)
     except MemoryError as err:
         raise InputError(f"initial state: out of memory ({err})") from None
+    except ArithmeticError as err:   # a scene whose numbers overflow before the first step
+        raise InputError(f"initial state: {err.__class__.__name__} ({err}); check the scene's "
+                         "magnitudes") from None
     except (CellListError, SimulationError) as err:
         raise InputError(f"initial state: {err}") from None
     except ConfigError as err:   # found while building the initial state (a relaxed star's file)

@@ -41,6 +41,8 @@ def as_int(value):
     x = _number(value)
     if isinstance(x, float) and not x.is_integer():
         raise ValueError(f"expected an integer, got {value!r}")
+    if abs(x) >= 2**62:   # stored as int64 in snapshots; nothing here counts that high
+        raise ValueError(f"must be below 2^62 in size, got {value!r}")
     return int(x)
 
 
@@ -131,7 +133,7 @@ class InitialConfig:
 @dataclass(frozen=True)
 class PerturbationConfig:
     kind: str = option("none", as_str, one_of("none", "mode", "homologous"))
-    mode: int = option(1, as_int, non_negative)
+    mode: int = option(1, as_int, lambda m: None if 0 <= m <= 50 else "must be between 0 and 50")
     amplitude: float = option(0.0, as_float)
 
 

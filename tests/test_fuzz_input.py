@@ -1,6 +1,8 @@
 """Property-based: any scene file or --set override either runs or is refused in one line."""
 import os
 import string
+import tempfile
+from pathlib import Path
 
 import yaml
 from click.testing import CliRunner
@@ -31,7 +33,7 @@ ANY = st.one_of(SCALARS, st.lists(SCALARS, max_size=3),
                 st.dictionaries(st.sampled_from(["n", "k", "x"]), SCALARS, max_size=2)).map(dump)
 OVERRIDES = st.lists(st.tuples(st.sampled_from(KEYS), st.one_of(PLAUSIBLE, PLAUSIBLE, PLAUSIBLE, ANY)),
                      max_size=3)
-CHEAP = ["time.t_end=0.08", "time.dt=0.04", "output.every=0.04"]
+CHEAP = ["time.t_end=0.08", "time.dt=0.04", "output.every=0.04", "initial.relax_time=0"]
 # Deterministic by default, so CI never fails on an example it happened to draw today; a deep
 # campaign: SPHSIM_FUZZ_EXAMPLES=2000 SPHSIM_FUZZ_RANDOM=1 python -m pytest tests/test_fuzz_input.py
 FUZZ = settings(max_examples=int(os.environ.get("SPHSIM_FUZZ_EXAMPLES", "60")),
@@ -71,7 +73,7 @@ def test_cli_overrides_run_or_are_refused(tmp_path, pairs):
     args = []
     for text in [f"{k}={v}" for k, v in pairs] + CHEAP:
         args += ["--set", text]
-    out = tmp_path / "out"
+    out = Path(tempfile.mkdtemp(dir=tmp_path)) / "out"   # tmp_path is shared by all examples
     result = CliRunner().invoke(main, ["run", str(CONFIGS / "collapse.yaml"), *args, "-o", str(out),
                                        "--no-plot", "--overwrite"])
     assert_ran_or_refused(result)

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from sphsim.analytic import toy_star_lambda, toy_star_radius
+from sphsim.analytic import checked_lambda, toy_star_radius
 from sphsim.config import AUTO, ConfigError, scene_from_dict
 from sphsim.particles import new_particles
 from sphsim.scenes.toy_star import Derived, auto_smoothing_length
@@ -37,7 +37,7 @@ def derive(scene):
     s1, s2, eos, d = scene.star1, scene.star2, scene.eos, scene.dim
     lam = scene.toy_gravity.lam
     if lam == AUTO:
-        lam = toy_star_lambda(s1.mass, s1.radius, eos.k, eos.n, d)
+        lam = checked_lambda(s1.mass, s1.radius, eos.k, eos.n, d, "eos.n")
     h = scene.kernel.h
     if h == AUTO:
         # The lecture: h = 0.04/sqrt(N/1000) with N = N1 + N2 (the toy-star rule at R = R1).
@@ -46,7 +46,7 @@ def derive(scene):
     extra = {f"{name}.{key}": value
              for name, spec in (("star1", s1), ("star2", s2))
              for key, value in (("particle_mass", spec.mass / spec.n),
-                                ("relax_lambda", toy_star_lambda(spec.mass, spec.radius, eos.k, eos.n, d)))}
+                                ("relax_lambda", checked_lambda(spec.mass, spec.radius, eos.k, eos.n, d, "eos.n")))}
     return Derived(lam=float(lam), h=float(h), mass=mass,
                    radius=toy_star_radius(mass, lam, eos.k, eos.n, d), extra=extra)
 

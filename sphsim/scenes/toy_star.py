@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sphsim.analytic import toy_star_lambda, toy_star_radius
+from sphsim.analytic import checked_lambda, toy_star_radius
 from sphsim.config import AUTO
 from sphsim.particles import new_particles
 
@@ -47,7 +47,7 @@ def derive(scene):
     star, eos, d = scene.star, scene.eos, scene.dim
     lam = scene.toy_gravity.lam
     if lam == AUTO:
-        lam = toy_star_lambda(star.mass, star.radius, eos.k, eos.n, d)
+        lam = checked_lambda(star.mass, star.radius, eos.k, eos.n, d, "eos.n")
     h = scene.kernel.h
     if h == AUTO:
         h = auto_smoothing_length(star.radius, scene.particles.n, d)
