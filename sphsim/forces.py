@@ -25,6 +25,7 @@ class Forces:
         self._prepares = [(n, mod.prepare) for n, mod in enumerate(effects) if hasattr(mod, "prepare")]
         self._potentials = [(mod.potential_energy, n) for n, mod in enumerate(effects)
                             if hasattr(mod, "potential_energy")]
+        self._max_dts = [(mod.max_dt, n) for n, mod in enumerate(effects) if hasattr(mod, "max_dt")]
         self.eos_params = physics.eos_module(eos_name).params(scene, derived) if eos_name else None
         self.dim, self.h = scene.dim, derived.h
         self.cut = kmod.SUPPORT * derived.h
@@ -52,6 +53,10 @@ class Forces:
             self.timings[phase] += seconds
         self.last_cells = cells
         return S, cells.order
+
+    def max_dt(self, factor):
+        """The smallest step any effect's own timescale allows (inf if none has one)."""
+        return min([dt(self.params[n], factor) for dt, n in self._max_dts], default=float("inf"))
 
     def potential_energy(self, S):
         return sum(energy(S, self.params[n]) for energy, n in self._potentials)

@@ -195,7 +195,8 @@ class Simulation:
         """The scene's fixed dt, or with time.dt: auto the Courant and force criteria."""
         if not self.adaptive:
             return self.scene.time.dt
-        dt = min(self.courant_dt(), force_dt(self.state, self.derived.h, self.scene.time.force_factor))
+        factor = self.scene.time.force_factor
+        dt = min(self.courant_dt(), force_dt(self.state, self.derived.h, factor), self.forces.max_dt(factor))
         return min(dt, self.outputs.every)
 
     def courant_warning(self):

@@ -42,3 +42,17 @@ def test_steps_land_on_output_times_with_auto_dt():
         if lands:
             landed.append(sim.time)
     assert landed == [0.25, 0.5, 0.75, 1.0]
+
+
+def test_auto_dt_resolves_the_potential_even_when_h_is_huge():
+    """A lone 1D particle (h = 4.3 from the N rule at N = 1): Courant and force criteria alone
+    allowed dt = 1 and missed its damped oscillation; effects' own timescales (0.25/sqrt(lambda),
+    0.25/nu) now bound the step. Exact: x'' = -lambda x - nu x'. Measured |x - x_exact| at t = 5:
+    0.56% of x(0) (44% with the step of 1 the other criteria allowed)."""
+    sim = Simulation(scene(dim=1, particles={"n": 1}, time={"dt": "auto", "t_end": 5.0}))
+    x0, lam, nu = sim.state.x[0, 0], sim.derived.lam, 1.0
+    sim.run_to_end()
+    w = np.sqrt(lam - nu**2 / 4)
+    exact = x0 * np.exp(-nu * 5 / 2) * (np.cos(w * 5) + nu / (2 * w) * np.sin(w * 5))
+    assert sim.state.x[0, 0] == pytest.approx(exact, abs=1e-2 * abs(x0))
+    assert sim.step >= 5 / (0.25 / np.sqrt(lam))

@@ -15,6 +15,8 @@ An effect module defines
   EVOLVES_U      optional, True when the integrator must evolve u with du/dt (energy equation)
   prepare(S, prm) -> prm    optional: refreshes parameters before each force evaluation.
   potential_energy(S, prm)  optional: its share of the diagnostics' potential energy.
+  max_dt(prm, factor)       optional: the largest step its own timescale allows under time.dt: auto
+                            (factor = time.force_factor), e.g. 1/sqrt(lambda) for toy gravity.
 An effect a scene does not name is never imported into the generated loops, so it is neither
 compiled nor run (see sphsim/scheme.py).
 """

@@ -1,4 +1,5 @@
 """Linear drag -nu v that lets a toy star settle (Monaghan & Price 2004)."""
+import math
 from typing import NamedTuple
 
 from sphsim._jit import jit_term
@@ -19,3 +20,8 @@ def params(scene, derived):
 def term(i, S, prm):
     """-nu v_i; adds to dv_i/dt."""
     return -prm.nu * S.v[0, i], -prm.nu * S.v[1, i], -prm.nu * S.v[2, i], 0.0, 0.0
+
+
+def max_dt(prm, factor):
+    """factor / nu: the drag's decay time resolved (explicit drag is unstable past dt = 2/nu)."""
+    return factor / prm.nu if prm.nu > 0 else math.inf

@@ -5,6 +5,7 @@ with the total mass folded into lambda as in toy_gravity. The pull sums to zero 
 about X, so with nu = 0 total momentum and angular momentum are conserved. X is refreshed
 before every force evaluation (prepare).
 """
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -47,3 +48,8 @@ def potential_energy(S, prm):
     """(lambda/2) sum_i m_i |x_i - X|^2, equal to Phi with the total mass folded into lambda."""
     d = S.x - centre_of_mass(S)[:, None]
     return 0.5 * prm.lam * float(np.sum(S.m * np.sum(d * d, axis=0)))
+
+
+def max_dt(prm, factor):
+    """factor / sqrt(lambda): the oscillation about the centre of mass resolved whatever h is."""
+    return factor / math.sqrt(prm.lam) if prm.lam > 0 else math.inf

@@ -3,6 +3,7 @@
 The lecture's mutual potential (lambda/4) sum_ij m_i m_j |x_i - x_j|^2 reduces to this in the
 centre-of-mass frame with lambda M folded into lambda, as in Mocz (2011) and the lecture's code.
 """
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -30,3 +31,8 @@ def term(i, S, prm):
 def potential_energy(S, prm):
     """sum_i m_i lambda |x_i|^2 / 2."""
     return 0.5 * prm.lam * float(np.sum(S.m * np.sum(S.x * S.x, axis=0)))
+
+
+def max_dt(prm, factor):
+    """factor / sqrt(lambda): the oscillation in the potential resolved whatever h is."""
+    return factor / math.sqrt(prm.lam) if prm.lam > 0 else math.inf
