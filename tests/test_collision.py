@@ -80,7 +80,7 @@ def test_fast_impact_stays_finite(effects, passes_through):
 
 
 def test_damped_merger_settles_into_the_exact_star_of_mass_m1_plus_m2(tmp_path):
-    """The lecture's stars (N1 = 400, N2 = 100), configs/collide.yaml: measured L1 0.55% at t = 20."""
+    """The lecture's stars (N1 = 400, N2 = 100), configs/collide.yaml: measured L1 0.54% at t = 20."""
     sim = Simulation(load_scene(COLLIDE))
     summary = sim.run(tmp_path)
     final = read_snapshot(summary["snapshots"][-1])
