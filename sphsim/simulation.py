@@ -191,12 +191,14 @@ class Simulation:
     def courant_dt(self):
         return courant_dt(self.state, self.derived.h, self.scene.time.cfl)
 
-    def next_dt(self):
-        """The scene's fixed dt, or with time.dt: auto the Courant and force criteria."""
+    def next_dt(self, courant=None):
+        """The scene's fixed dt, or with time.dt: auto the Courant, force and effect criteria
+        (`courant`: the Courant step if the caller has it already)."""
         if not self.adaptive:
             return self.scene.time.dt
         factor = self.scene.time.force_factor
-        dt = min(self.courant_dt(), force_dt(self.state, self.derived.h, factor), self.forces.max_dt(factor))
+        courant = self.courant_dt() if courant is None else courant
+        dt = min(courant, force_dt(self.state, self.derived.h, factor), self.forces.max_dt(factor))
         return min(dt, self.outputs.every)
 
     def courant_warning(self):
@@ -219,7 +221,8 @@ class Simulation:
         """
         if self.finished:
             raise SimulationError(f"the run already reached t_end = {self.scene.time.t_end:g}")
-        dt, t_out = self.next_dt(), self.outputs.time(self._segment)
+        limit = self.courant_dt()
+        dt, t_out = self.next_dt(limit), self.outputs.time(self._segment)
         if self.adaptive:
             t_next = self.time + dt
         else:
@@ -228,7 +231,6 @@ class Simulation:
         if lands:
             t_next = t_out
         step_dt = t_next - self.time
-        limit = self.courant_dt()
         courant_number = step_dt / limit * self.scene.time.cfl if limit > 0 else math.inf
         try:
             self.state = leapfrog_step(self.state, step_dt, self.forces)
