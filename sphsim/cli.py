@@ -227,8 +227,21 @@ def _checkpoint(out, scene):
     return snap
 
 
+def resolve_config(config):
+    """CONFIG as given, or else the packaged scene of that name (`collapse`, `sod.yaml`, ...)."""
+    if Path(config).exists():
+        return config
+    name = Path(config).name if Path(config).suffix else f"{Path(config).name}.yaml"
+    shipped = Path(bundled_config(name))
+    if Path(config).parent == Path(".") and shipped.is_file():
+        return str(shipped)
+    available = ", ".join(sorted(p.stem for p in Path(bundled_config("")).glob("*.yaml")))
+    raise InputError(f"{config}: no such config file (scenes shipped with sphsim: {available})")
+
+
 def _load(config, overrides, output, threads):
     """The validated scene (with --output and --threads applied), before anything is written."""
+    config = resolve_config(config)
     if output is not None:
         overrides = tuple(overrides) + (f"output.dir={output}",)
     try:

@@ -137,6 +137,7 @@ def test_bad_overrides_are_refused_and_nothing_is_written(tmp_path, overrides, w
 
 def test_missing_config_file(tmp_path):
     assert_refused(invoke("run", tmp_path / "nope.yaml"), "nope.yaml", "no such config file")
+    assert_refused(invoke("run", "sub/nope.yaml"), "sub/nope.yaml", "no such config file")
 
 
 @pytest.mark.parametrize("text, words", [
@@ -198,3 +199,11 @@ def test_movie_of_a_run(cli_run, tmp_path):
 
 def test_movie_of_a_folder_without_snapshots(tmp_path):
     assert_refused(invoke("movie", tmp_path), "no snapshot_*.h5")
+
+
+def test_run_falls_back_to_the_scenes_shipped_with_the_package(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)   # no configs/ folder here
+    result = invoke("run", "collapse", "--set", "time.t_end=0.08", "-o", tmp_path / "out", "--no-plot")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "out" / "snapshot_0001.h5").is_file()
+    assert_refused(invoke("run", "colapse"), "colapse", "scenes shipped with sphsim", "collapse")
