@@ -72,7 +72,7 @@ def main():
     for threads in (1, 2):
         print(f"fitted exponent, {threads} thread(s), N = {sizes[0]:g}..{sizes[-1]:g}: "
               f"time ~ N^{fit_exponent(sizes, [results[(threads, n)] for n in sizes]):.3f}")
-    print(f"brute force O(N^2) NumPy: " + ", ".join(f"N = {n}: {1e3 * t:.0f} ms" for n, t in brute.items())
+    print("brute force O(N^2) NumPy: " + ", ".join(f"N = {n}: {1e3 * t:.0f} ms" for n, t in brute.items())
           + f" (exponent {fit_exponent(list(brute), list(brute.values())):.2f})")
     draw(sizes, results, brute, args.dim, ngb, args.plot)
 

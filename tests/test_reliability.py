@@ -1,5 +1,4 @@
 """Never lose data: stops on non-finite values, signals, SIGKILL and --resume, damaged inputs."""
-import os
 import signal
 import subprocess
 import sys

@@ -3,7 +3,6 @@
 Particles are placed uniformly at random in a segment, disc or ball of radius R, each of
 mass M/N, at rest. The star settles (with damping) into the exact polytrope under -lambda x.
 """
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
