@@ -177,6 +177,7 @@ class DampingConfig:
 class KernelConfig:
     kind: str = option("truncated_gaussian", as_str)
     h: object = option(AUTO, as_float_or_auto, positive)
+    h_factor: float = option(1.0, as_float, positive)   # scales the scene's auto rule (a sweep knob)
 
 
 @dataclass(frozen=True)

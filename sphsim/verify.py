@@ -29,20 +29,17 @@ def row(case, quantity, sph, exact, wall):
                 wall_s=float(wall))
 
 
-def knob_sections(dim, n, knobs):
+def knob_sections(knobs):
     """Scene sections for the accuracy knobs: kernel, h as a factor of the auto rule, Courant factor."""
-    from sphsim.scenes.toy_star import auto_smoothing_length
-
     knobs = knobs or {}
-    h = knobs.get("h_factor", 1.0) * auto_smoothing_length(0.75, n, dim)
-    return dict(kernel={"kind": knobs.get("kernel", "truncated_gaussian"), "h": h},
+    return dict(kernel={"kind": knobs.get("kernel", "truncated_gaussian"), "h_factor": knobs.get("h_factor", 1.0)},
                 time={"dt": "auto", "cfl": knobs.get("cfl", 0.3)})
 
 
 def relaxed_star(dim, n, relax_time=15.0, kernel="truncated_gaussian", knobs=None, **extra):
     """Scene sections for a toy star (M = 2, R = 0.75, k = 0.1, n = 1) relaxed before t = 0."""
     sections = dict(dim=dim, particles={"n": n}, initial={"relax_time": relax_time, "relax_nu": 1.0},
-                    **knob_sections(dim, n, {"kernel": kernel, **(knobs or {})}))
+                    **knob_sections({"kernel": kernel, **(knobs or {})}))
     if "time" in extra:
         extra = {**extra, "time": {**sections["time"], **extra["time"]}}
     return {**sections, **extra}
@@ -87,7 +84,7 @@ def zero_crossing_period(t, a):
 def static_profile(dim, n, out, knobs=None):
     """The damped collapse settles into rho = lambda/(4k) (R^2 - r^2): relative L1 error."""
     started = time.perf_counter()
-    sections = knob_sections(dim, n, knobs)
+    sections = knob_sections(knobs)
     sections["time"].update(t_end=20.0)
     sim = Simulation(scene_from_dict(dict(dim=dim, particles={"n": n}, output={"every": 20.0}, **sections)))
     S = sim.run_to_end()
@@ -163,7 +160,7 @@ def shock_tube(n_left, out, knobs=None):
     config = Path(__file__).parent / "configs" / "sod.yaml"
     knobs = knobs or {}
     scene = load_scene(config, [f"shock_tube.n_left={n_left}", f"output.dir={out}/sod", "output.every=0.2",
-                                f"shock_tube.h_factor={1.2 * knobs.get('h_factor', 1.0)}",
+                                f"kernel.h_factor={knobs.get('h_factor', 1.0)}",
                                 f"kernel.kind={knobs.get('kernel', 'cubic_spline')}",
                                 f"time.cfl={knobs.get('cfl', 0.3)}"])
     sim = Simulation(scene)

@@ -41,7 +41,7 @@ def derive(scene):
     h = scene.kernel.h
     if h == AUTO:
         # The lecture: h = 0.04/sqrt(N/1000) with N = N1 + N2 (the toy-star rule at R = R1).
-        h = auto_smoothing_length(s1.radius, s1.n + s2.n, d)
+        h = scene.kernel.h_factor * auto_smoothing_length(s1.radius, s1.n + s2.n, d)
     mass = s1.mass + s2.mass
     extra = {f"{name}.{key}": value
              for name, spec in (("star1", s1), ("star2", s2))
@@ -78,7 +78,7 @@ def relaxed_star(scene, name, h):
 
 
 # Keys a relaxed snapshot must share with the star it stands in for.
-_MATCH = ("dim", "particles.n", "star.mass", "star.radius", "eos.k", "eos.n", "kernel.kind", "kernel.h")
+_MATCH = ("dim", "particles.n", "star.mass", "star.radius", "eos.k", "eos.n", "kernel.kind", "kernel.h", "kernel.h_factor")
 
 
 def _read_relaxed(key, path, relax):

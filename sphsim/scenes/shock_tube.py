@@ -34,7 +34,7 @@ def derive(scene):
     if scene.dim != 1:
         raise ConfigError("dim: the shock tube is 1D (got dim = %d)" % scene.dim)
     dx_left, dx_right = _spacings(tube)
-    h = tube.h_factor * dx_right if scene.kernel.h == "auto" else float(scene.kernel.h)
+    h = tube.h_factor * scene.kernel.h_factor * dx_right if scene.kernel.h == "auto" else float(scene.kernel.h)
     return Derived(lam=0.0, h=h, mass=0.0, radius=0.0,
                    extra={"shock_tube.particle_mass": tube.rho_left * dx_left,
                           "shock_tube.dx_left": dx_left, "shock_tube.dx_right": dx_right})

@@ -49,7 +49,7 @@ def derive(scene):
         lam = checked_lambda(star.mass, star.radius, eos.k, eos.n, d, "eos.n")
     h = scene.kernel.h
     if h == AUTO:
-        h = auto_smoothing_length(star.radius, scene.particles.n, d)
+        h = scene.kernel.h_factor * auto_smoothing_length(star.radius, scene.particles.n, d)
     return Derived(lam=float(lam), h=float(h), mass=star.mass,
                    radius=toy_star_radius(star.mass, lam, eos.k, eos.n, d),
                    extra={"particles.mass": star.mass / scene.particles.n,
