@@ -25,6 +25,10 @@ SETS = [
     ("+ viscosity", ["pressure", "toy_gravity", "damping", "viscosity"], []),
     ("+ energy (ideal gas)", ["pressure", "toy_gravity", "damping", "viscosity", "energy"],
      ["eos.kind=ideal_gas"]),
+    # Not a term but a different loop: h solved per particle, both kernels per pair, cells for the
+    # largest h. Its eta (0.95 for this kernel) matches the fixed-h neighbour count at mean density.
+    ("+ variable_h", ["pressure", "toy_gravity", "damping", "viscosity", "energy", "variable_h"],
+     ["eos.kind=ideal_gas"]),
 ]
 
 

@@ -101,7 +101,8 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
 @click.option("--quick", is_flag=True, help="CI-sized runs (tens of seconds in all).")
 @click.option("--output", "-o", type=click.Path(file_okay=False), default="output/verify", show_default=True)
 @click.option("--case", "only", multiple=True, help="Run only this case (repeatable; names in the table).")
-def verify(quick, output, only):
+@click.option("--variable-h", is_flag=True, help="Every case with variable smoothing lengths (effect variable_h).")
+def verify(quick, output, only, variable_h):
     """Run every verification case against its exact solution: one table, a figure per case."""
     import csv
 
@@ -111,7 +112,7 @@ def verify(quick, output, only):
     for name in only:
         if name not in known:
             raise InputError(f"--case: unknown case {name!r} (known: {', '.join(known)})")
-    rows = run_all(output, quick=quick, only=set(only) or None)
+    rows = run_all(output, quick=quick, only=set(only) or None, knobs={"variable_h": variable_h})
     click.echo(format_table(rows))
     table = Path(output) / "verify.csv"
     with open(table, "w", newline="") as f:

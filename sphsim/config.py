@@ -181,6 +181,16 @@ class KernelConfig:
 
 
 @dataclass(frozen=True)
+class VariableHConfig:
+    """h_i = eta (m_i/rho_i)^(1/d), solved with the density (read when effects names variable_h)."""
+    eta: object = option(AUTO, as_float_or_auto, positive)
+    tolerance: float = option(1e-6, as_float, lambda t: None if 0 < t < 0.1 else "must be in (0, 0.1)")
+    max_iterations: int = option(50, as_int, lambda n: None if 1 <= n <= 10000 else "must be 1 to 10000")
+    h_max: object = option(AUTO, as_float_or_auto, positive)
+    h_min: object = option(AUTO, as_float_or_auto, positive)
+
+
+@dataclass(frozen=True)
 class TimeConfig:
     t_end: float = option(20.0, as_float, positive)
     dt: object = option(0.04, as_float_or_auto, positive)
@@ -206,6 +216,7 @@ class Scene:
     damping: DampingConfig = DampingConfig()
     viscosity: ViscosityConfig = ViscosityConfig()
     kernel: KernelConfig = KernelConfig()
+    variable_h: VariableHConfig = VariableHConfig()
     time: TimeConfig = TimeConfig()
     output: OutputConfig = OutputConfig()
     initial: InitialConfig = InitialConfig()
@@ -349,6 +360,9 @@ def _check_sections(scene, data):
 
 
 def _check_consistency(scene):
+    vh = scene.variable_h
+    if AUTO not in (vh.h_min, vh.h_max) and vh.h_min >= vh.h_max:
+        raise ConfigError(f"variable_h.h_min: must be below variable_h.h_max = {vh.h_max:g} (got {vh.h_min:g})")
     if "energy" in scene.effects and scene.eos.kind != "ideal_gas":
         raise ConfigError("effects: 'energy' evolves u, which only eos.kind: ideal_gas reads "
                           f"(got eos.kind: {scene.eos.kind})")

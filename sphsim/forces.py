@@ -1,14 +1,19 @@
 """Forces: density, equation of state and accelerations with exactly the scene's effects."""
 from time import perf_counter
 
+import numpy as np
+
 from sphsim import kernels, physics
 from sphsim.neighbours.cell_list import build_cells
 from sphsim.particles import permute
-from sphsim.scheme import load_scheme_module
+from sphsim.scheme import load_scheme_module, term_effects
 
 # Cells are a hair wider than the kernel support so that rounding in (x - x_min)/size can never
 # put two particles closer than the support into non-adjacent cells.
 _CELL_MARGIN = 1.0 + 1e-10
+# Variable h: cells sized for 1.2x the largest h of the last step leave room for h to grow
+# within a step; a particle that needs more makes the cells grow and the density pass rerun.
+_SEARCH_MARGIN = 1.2
 
 
 class Forces:
@@ -16,7 +21,7 @@ class Forces:
 
     def __init__(self, scene, derived):
         kmod = kernels.kernel_module(scene.kernel.kind)
-        effects = [physics.effect_module(name) for name in scene.effects]
+        effects = [physics.effect_module(name) for name in term_effects(scene.effects)]
         self.needs_eos = any(mod.NEEDS_EOS for mod in effects)
         self.evolves_u = any(getattr(mod, "EVOLVES_U", False) for mod in effects)
         eos_name = scene.eos.kind if self.needs_eos else None
@@ -34,25 +39,60 @@ class Forces:
         self.gnorm = sigma / derived.h ** (scene.dim + 2)
         self.timings = dict(neighbours=0.0, density=0.0, force=0.0)   # seconds, accumulated
         self._overwritten = ("rho", "a", "dudt", "vsig") + (("P", "P_rho2", "cs") if self.needs_eos else ())
+        self.variable = "variable_h" in scene.effects
+        if self.variable:
+            self.smoothing = physics.effect_module("variable_h")   # imported only when named
+            self.support, self.sigma = kmod.SUPPORT, sigma
+            self.h_params = self.smoothing.params(scene, derived)
+            self._overwritten += ("omega",)
+        self.smoothing_report = None   # variable h: what went wrong in the last evaluation, if anything
 
     def __call__(self, S):
         t0 = perf_counter()
-        cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
-        S = permute(S, cells.order, self._overwritten)
-        geometry = (cells.cell_of, cells.rows, self.h)
-        t1 = perf_counter()
-        self.module.density(S, *geometry, self.wnorm)
-        t2 = perf_counter()
+        if self.variable:
+            S, cells = self._variable_density(S)
+            geometry = (cells.cell_of, cells.rows, self.sigma)
+            t0 = t1 = t2 = perf_counter()   # _variable_density timed its own search and solve
+        else:
+            cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
+            S = permute(S, cells.order, self._overwritten)
+            geometry = (cells.cell_of, cells.rows, self.h, self.wnorm, self.gnorm)
+            t1 = perf_counter()
+            self.module.density(S, *geometry[:3], self.wnorm)
+            t2 = perf_counter()
         if self.needs_eos:
             self.module.equation_of_state(S, self.eos_params)
         for n, prepare in self._prepares:
             self.params[n] = prepare(S, self.params[n])
-        self.module.accelerations(S, *geometry, self.wnorm, self.gnorm, *self.params)
+        self.module.accelerations(S, *geometry, *self.params)
         t3 = perf_counter()
         for phase, seconds in (("neighbours", t1 - t0), ("density", t2 - t1), ("force", t3 - t2)):
             self.timings[phase] += seconds
         self.last_cells = cells
         return S, cells.order
+
+    def _variable_density(self, S):
+        """h_i, rho_i, Omega_i solved together; cells grown until every h fits (up to h_max)."""
+        p = self.h_params
+        h_search = min(p.h_max, _SEARCH_MARGIN * float(S.h.max()) if S.h.size else p.h_max)
+        order = None
+        while True:
+            t0 = perf_counter()
+            cells = build_cells(S.x, self.dim, self.support * h_search * _CELL_MARGIN)
+            S = permute(S, cells.order, self._overwritten)
+            order = cells.order if order is None else order[cells.order]
+            status = np.empty(S.m.size, dtype=np.int8)
+            t1 = perf_counter()
+            self.module.density(S, cells.cell_of, cells.rows, self.sigma, p.eta, p.tolerance,
+                                p.max_iterations, p.h_min, h_search, self.smoothing.OMEGA_FLOOR, status)
+            t2 = perf_counter()
+            self.timings["neighbours"] += t1 - t0
+            self.timings["density"] += t2 - t1
+            if h_search >= p.h_max or not (status == 1).any():
+                break
+            h_search = min(p.h_max, 2.0 * h_search)
+        self.smoothing_report = self.smoothing.report(status, S.ids, p)
+        return S, cells._replace(order=order)
 
     def max_dt(self, factor):
         """The smallest step any effect's own timescale allows (inf if none has one)."""

@@ -25,21 +25,22 @@ def leapfrog_step(S, dt, forces):
     return S
 
 
-def signal_speed(S):
-    """Largest signal speed: from the pair terms, or the sound speed if no pair term gave one."""
-    vsig = float(S.vsig.max()) if S.vsig.size else 0.0
-    if vsig > 0.0:
-        return vsig
-    return float(S.cs.max()) if S.cs.size else 0.0
+def courant_dt(S, cfl):
+    """cfl min_i h_i / v_sig,i: the Courant step (inf when nothing propagates).
+
+    v_sig,i is the pair terms' signal speed, at least the sound speed; where no term gave one
+    (no pressure), the sound speed alone. With one h for all, this is cfl h / max v_sig."""
+    vsig = S.vsig if S.vsig.size and S.vsig.max() > 0.0 else S.cs
+    moving = vsig > 0.0
+    if not moving.any():
+        return math.inf
+    return cfl * float(np.min(S.h[moving] / vsig[moving]))
 
 
-def courant_dt(S, h, cfl):
-    """cfl h / v_sig: the Courant step (inf when nothing propagates)."""
-    vsig = signal_speed(S)
-    return cfl * h / vsig if vsig > 0.0 else math.inf
-
-
-def force_dt(S, h, factor):
-    """factor sqrt(h / |a|max): the force criterion (inf without forces)."""
-    a_max = math.sqrt(float(np.max(np.sum(S.a * S.a, axis=0)))) if S.m.size else 0.0
-    return factor * math.sqrt(h / a_max) if a_max > 0.0 else math.inf
+def force_dt(S, factor):
+    """factor min_i sqrt(h_i / |a_i|): the force criterion (inf without forces)."""
+    a = np.sqrt(np.sum(S.a * S.a, axis=0))
+    pushed = a > 0.0
+    if not pushed.any():
+        return math.inf
+    return factor * math.sqrt(float(np.min(S.h[pushed] / a[pushed])))

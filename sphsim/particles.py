@@ -25,6 +25,7 @@ class Particles(NamedTuple):
     dudt: np.ndarray   # (N,) du/dt
     vsig: np.ndarray   # (N,) largest signal speed to a neighbour (Courant step)
     h: np.ndarray      # (N,) smoothing length
+    omega: np.ndarray  # (N,) grad-h correction Omega_i (1 with fixed h; solved under variable_h)
     ids: np.ndarray    # (N,) int64 particle IDs, follow particles through every re-ordering
 
 
@@ -41,13 +42,14 @@ def new_particles(x, v, m, h, u=None, ids=None):
         u=zeros() if u is None else np.array(u, dtype=np.float64),
         cs=zeros(), dudt=zeros(), vsig=zeros(),
         h=np.broadcast_to(np.asarray(h, dtype=np.float64), (n,)).copy(),
+        omega=np.ones(n),
         ids=np.arange(n, dtype=np.int64) if ids is None else np.asarray(ids, dtype=np.int64),
     )
 
 
 # What a particle carries from step to step; every other field is recomputed by each force
 # evaluation (density, EOS, accelerations), so a re-ordering need not move it.
-CARRIED = ("x", "v", "m", "u", "h", "ids")
+CARRIED = ("x", "v", "m", "u", "h", "omega", "ids")
 
 
 def permute(S, order, overwritten=()):

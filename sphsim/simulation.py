@@ -73,7 +73,7 @@ def state_from_snapshot(snap):
     return Particles(x=d["x"].copy(), v=d["v"].copy(), a=d["a"].copy(), m=d["m"].copy(),
                      rho=rho.copy(), P=d["P"].copy(), P_rho2=p_rho2, u=d["u"].copy(),
                      cs=d["cs"].copy(), dudt=d["dudt"].copy(), vsig=d["vsig"].copy(),
-                     h=d["h"].copy(), ids=d["ids"].astype(np.int64))
+                     h=d["h"].copy(), omega=np.ones(rho.size), ids=d["ids"].astype(np.int64))
 
 
 def diagnostics(S, forces):
@@ -132,6 +132,10 @@ def resolved_parameters(scene, derived=None):
                    "exact.lambda": d.lam, "exact.radius": d.radius, "exact.mass": d.mass,
                    "exact.k": scene.eos.k, "exact.n": scene.eos.n})
     params.update(d.extra)
+    if "variable_h" in scene.effects:
+        from sphsim.physics import variable_h
+
+        params.update({f"variable_h.{k}": v for k, v in variable_h.resolve(scene, d).items()})
     return params
 
 
@@ -189,7 +193,7 @@ class Simulation:
         return resolved_parameters(self.scene, self.derived)
 
     def courant_dt(self):
-        return courant_dt(self.state, self.derived.h, self.scene.time.cfl)
+        return courant_dt(self.state, self.scene.time.cfl)
 
     def next_dt(self, courant=None):
         """The scene's fixed dt, or with time.dt: auto the Courant, force and effect criteria
@@ -198,7 +202,7 @@ class Simulation:
             return self.scene.time.dt
         factor = self.scene.time.force_factor
         courant = self.courant_dt() if courant is None else courant
-        dt = min(courant, force_dt(self.state, self.derived.h, factor), self.forces.max_dt(factor))
+        dt = min(courant, force_dt(self.state, factor), self.forces.max_dt(factor))
         return min(dt, self.outputs.every)
 
     def courant_warning(self):
@@ -265,7 +269,8 @@ class Simulation:
     def run(self, output_dir, on_step=None, warn=None, stop=None):
         """Run to t_end writing snapshots and diagnostics.csv into output_dir; returns a summary.
 
-        warn(message) is called once if a fixed time step breaks the Courant condition.
+        warn(message) is called once if a fixed time step breaks the Courant condition, and once
+        if variable smoothing lengths fail to settle (h at a bound, or no convergence).
         stop() is asked after every step; when it says True the state goes to restart.h5 and
         RunInterrupted is raised. A non-finite state is saved as failed_step_NNNNNN.h5 beside the
         snapshots before SimulationError propagates. A run built from a snapshot continues the
@@ -278,7 +283,7 @@ class Simulation:
             io.write_snapshot(out / name, S, params["time.t_end"], 0, self.scene.dim, params)
         writer = RunWriter(out, self.parameters(), self.scene.dim,
                            resume_step=self.step if resuming else None)
-        started, warned = clock.perf_counter(), warn is None
+        started, warned, warned_h = clock.perf_counter(), warn is None, warn is None
         with writer:
             if not resuming:
                 writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
@@ -295,6 +300,9 @@ class Simulation:
                 if not warned and (message := self.courant_warning()):
                     warn(message)
                     warned = True
+                if not warned_h and (message := self.forces.smoothing_report):
+                    warn(f"{message} at step {self.step}, t = {self.time:.4g}")
+                    warned_h = True
                 if on_step:
                     on_step(self)
                 if stop is not None and not self.finished and stop():

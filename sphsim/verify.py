@@ -5,6 +5,7 @@ and saves a PNG. `quick` sizes keep the whole set to tens of seconds on 2 cores.
 """
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -27,6 +28,11 @@ def row(case, quantity, sph, exact, wall):
     error = abs(sph - exact) / abs(exact) if exact != 0 else abs(sph)
     return dict(case=case, quantity=quantity, sph=float(sph), exact=float(exact), error=float(error),
                 wall_s=float(wall))
+
+
+def knob_effects(effects, knobs):
+    """The case's effects, with variable_h added when the knobs ask for variable smoothing lengths."""
+    return list(effects) + (["variable_h"] if (knobs or {}).get("variable_h") else [])
 
 
 def knob_sections(knobs):
@@ -86,7 +92,9 @@ def static_profile(dim, n, out, knobs=None):
     started = time.perf_counter()
     sections = knob_sections(knobs)
     sections["time"].update(t_end=20.0)
-    sim = Simulation(scene_from_dict(dict(dim=dim, particles={"n": n}, output={"every": 20.0}, **sections)))
+    effects = knob_effects(["pressure", "toy_gravity", "damping"], knobs)
+    sim = Simulation(scene_from_dict(dict(dim=dim, particles={"n": n}, output={"every": 20.0},
+                                          effects=effects, **sections)))
     S = sim.run_to_end()
     r = np.sqrt((S.x**2).sum(axis=0))
     error = analytic.profile_l1_error(r, S.rho, sim.derived.lam, 0.1, 1.0, sim.derived.radius)
@@ -112,7 +120,7 @@ def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
     lam, radius = probe.derived.lam, probe.derived.radius
     omega = analytic.mode_frequency(lam, 2.0, m)
     sim = Simulation(scene_from_dict(relaxed_star(
-        1, n, knobs=knobs, effects=["pressure", "toy_gravity"],
+        1, n, knobs=knobs, effects=knob_effects(["pressure", "toy_gravity"], knobs),
         perturbation={"kind": "mode", "mode": m, "amplitude": amplitude},
         damping={"nu": 0.0}, time={"dt": "auto", "t_end": periods * 2 * math.pi / omega},
         output={"every": periods * 2 * math.pi / omega})))
@@ -125,7 +133,7 @@ def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
     return [row(f"1D linear mode m = {m}, N = {n}", "omega", measured, omega, wall)]
 
 
-def homologous(dim, n, out, a0, periods, case):
+def homologous(dim, n, out, a0, periods, case, knobs=None):
     """Star given v = a0 x, nu = 0: A(t) = sum m x.v / sum m |x|^2 against the H, C, A equations."""
     started = time.perf_counter()
     probe = Simulation(scene_from_dict(relaxed_star(dim, n, relax_time=0.0)))
@@ -133,7 +141,8 @@ def homologous(dim, n, out, a0, periods, case):
     omega = analytic.breathing_frequency(lam, 2.0, dim)
     t_end = periods * 2 * math.pi / omega
     sim = Simulation(scene_from_dict(relaxed_star(
-        dim, n, effects=["pressure", "toy_gravity"], perturbation={"kind": "homologous", "amplitude": a0},
+        dim, n, knobs=knobs, effects=knob_effects(["pressure", "toy_gravity"], knobs),
+        perturbation={"kind": "homologous", "amplitude": a0},
         damping={"nu": 0.0}, time={"dt": "auto", "t_end": t_end}, output={"every": t_end})))
     slope = lambda S: float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))
     t, a = record(sim, slope)
@@ -163,6 +172,8 @@ def shock_tube(n_left, out, knobs=None):
                                 f"kernel.h_factor={knobs.get('h_factor', 1.0)}",
                                 f"kernel.kind={knobs.get('kernel', 'cubic_spline')}",
                                 f"time.cfl={knobs.get('cfl', 0.3)}"])
+    if knobs.get("variable_h"):
+        scene = replace(scene, effects=tuple(knob_effects(scene.effects, knobs)))
     sim = Simulation(scene)
     summary = sim.run(Path(out) / "sod")
     wall = time.perf_counter() - started
@@ -172,26 +183,27 @@ def shock_tube(n_left, out, knobs=None):
             for name, e in shock_tube_errors(snap).items()]
 
 
-def cases(quick):
-    """(name, callable(out) -> rows) for every verification case at quick or full size."""
+def cases(quick, knobs=None):
+    """(name, callable(out) -> rows) for every verification case at quick or full size, with the
+    accuracy knobs (kernel, h_factor, cfl, variable_h) where given."""
     n1, n2, n3 = (100, 400, 500) if quick else (400, 1600, 4000)
     nm, n_sod = (100, 200) if quick else (400, 800)
     return [
-        ("static_1d", lambda out: static_profile(1, n1, out)),
-        ("static_2d", lambda out: static_profile(2, n2, out)),
-        ("static_3d", lambda out: static_profile(3, n3, out)),
-        *[(f"mode_{m}", lambda out, m=m: linear_mode(m, nm, out)) for m in (1, 2, 3)],
-        ("homologous_1d", lambda out: homologous(1, nm, out, 0.3, 3.0, f"1D homologous, N = {nm}")),
-        ("breathing_2d", lambda out: homologous(2, n2, out, 0.5, 3.0, f"2D breathing, N = {n2}")),
-        ("sod", lambda out: shock_tube(n_sod, out)),
+        ("static_1d", lambda out: static_profile(1, n1, out, knobs)),
+        ("static_2d", lambda out: static_profile(2, n2, out, knobs)),
+        ("static_3d", lambda out: static_profile(3, n3, out, knobs)),
+        *[(f"mode_{m}", lambda out, m=m: linear_mode(m, nm, out, knobs=knobs)) for m in (1, 2, 3)],
+        ("homologous_1d", lambda out: homologous(1, nm, out, 0.3, 3.0, f"1D homologous, N = {nm}", knobs)),
+        ("breathing_2d", lambda out: homologous(2, n2, out, 0.5, 3.0, f"2D breathing, N = {n2}", knobs)),
+        ("sod", lambda out: shock_tube(n_sod, out, knobs)),
     ]
 
 
-def run_all(out, quick=True, only=None):
+def run_all(out, quick=True, only=None, knobs=None):
     """Run every case (or those named in `only`) writing figures into `out`; all rows."""
     Path(out).mkdir(parents=True, exist_ok=True)
     rows = []
-    for name, case in cases(quick):
+    for name, case in cases(quick, knobs):
         if only and name not in only:
             continue
         rows += case(out)

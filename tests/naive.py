@@ -57,3 +57,54 @@ def energy_rate(x, v, m, rho, P, h, name, dim):
     _, F = kernel_values(name, dim, r, h)
     vr = ((v[:dim, :, None] - v[:dim, None, :]) * dx).sum(axis=0)
     return P / rho**2 * (m[None, :] * vr * F).sum(axis=1)
+
+
+def smoothing_lengths(x, m, eta, name, dim):
+    """h_i solving sum_j m_j W(r_ij, h_i) = m_i (eta/h_i)^d, by bracketed root finding per particle."""
+    from scipy.optimize import brentq
+
+    _, r = pair_geometry(x, dim)
+    sigma = kernels.kernel_module(name).SIGMA[dim - 1]
+    f = np.vectorize(lambda q: kernels.kernel_function(name, dim)(q)[0])
+
+    def mismatch(h, i):
+        return (m * sigma * f(r[i] / h)).sum() / h**dim - m[i] * (eta / h) ** dim
+
+    h = np.empty(m.size)
+    for i in range(m.size):
+        lo, hi = 1e-6, 1.0   # below every neighbour distance only the self term counts: f < 0
+        while mismatch(hi, i) < 0:
+            hi *= 2
+        h[i] = brentq(mismatch, lo, hi, args=(i,), xtol=1e-14, rtol=1e-13)
+    return h
+
+
+def density_at(x, m, h, name, dim):
+    """rho_i = sum_j m_j W(r_ij, h_i) for per-particle h, and Omega_i from a central difference."""
+    _, r = pair_geometry(x, dim)
+    rho = lambda hh: (kernel_values(name, dim, r, hh[:, None])[0] * m[None, :]).sum(axis=1)
+    eps = 1e-6 * h
+    drho_dh = (rho(h + eps) - rho(h - eps)) / (2 * eps)
+    return rho(h), 1.0 + h * drho_dh / (dim * rho(h))
+
+
+def grad_h_terms(x, v, m, rho, P, omega, cs, h, name, dim, alpha, beta):
+    """Price (2012) grad-h pressure force and energy rate plus viscosity with pair-mean h and
+    gradient: (dv/dt (3, N), du/dt (N,))."""
+    dx, r = pair_geometry(x, dim)
+    _, F_i = kernel_values(name, dim, r, h[:, None])   # grad W(r_ij, h_i)
+    _, F_j = kernel_values(name, dim, r, h[None, :])   # grad W(r_ij, h_j)
+    q = P / (omega * rho**2)
+    coef = m[None, :] * (q[:, None] * F_i + q[None, :] * F_j)
+    dv = v[:dim, :, None] - v[:dim, None, :]
+    vr = (dv * dx).sum(axis=0)
+    h_ij = 0.5 * (h[:, None] + h[None, :])
+    mu = h_ij * vr / (r**2 + 0.01 * h_ij**2)
+    c_ij = 0.5 * (cs[:, None] + cs[None, :])
+    rho_ij = 0.5 * (rho[:, None] + rho[None, :])
+    pi = np.where(vr < 0, (-alpha * c_ij * mu + beta * mu**2) / rho_ij, 0.0)
+    F_mean = 0.5 * (F_i + F_j)
+    acc = np.zeros_like(x)
+    acc[:dim] = -((coef + m[None, :] * pi * F_mean) * dx).sum(axis=2)
+    dudt = q * (m[None, :] * vr * F_i).sum(axis=1) + 0.5 * (m[None, :] * pi * vr * F_mean).sum(axis=1)
+    return acc, dudt

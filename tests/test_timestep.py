@@ -12,9 +12,9 @@ from test_collapse import settled_error
 def test_courant_step_is_cfl_h_over_the_sound_speed_at_rest():
     sim = Simulation(scene(dim=2, particles={"n": 300}, time={"dt": "auto", "cfl": 0.25}))
     S = sim.state
-    assert courant_dt(S, sim.derived.h, 0.25) == pytest.approx(0.25 * sim.derived.h / S.cs.max(), rel=1e-12)
+    assert courant_dt(S, 0.25) == pytest.approx(0.25 * sim.derived.h / S.cs.max(), rel=1e-12)
     a_max = np.sqrt((S.a**2).sum(axis=0)).max()
-    assert force_dt(S, sim.derived.h, 0.25) == pytest.approx(0.25 * np.sqrt(sim.derived.h / a_max))
+    assert force_dt(S, 0.25) == pytest.approx(0.25 * np.sqrt(sim.derived.h / a_max))
 
 
 def test_signal_speed_includes_the_approach_speed_under_viscosity():

@@ -4,6 +4,9 @@ import math
 from sphsim._jit import jit_term
 
 SUPPORT = 2.0
+# eta for variable_h: h = ETA (m/rho)^(1/d) gives this kernel the width (standard deviation)
+# the M4 cubic spline has at the conventional eta = 1.2 (about 18 neighbours in 2D, 58 in 3D).
+ETA = 1.2
 SIGMA = (2.0 / 3.0, 10.0 / (7.0 * math.pi), 1.0 / math.pi)
 
 

@@ -8,6 +8,8 @@ import math
 from sphsim._jit import jit_term
 
 SUPPORT = 5.0
+# eta for variable_h: the kernel width of the M4 spline at eta = 1.2 (see kernels/cubic.py).
+ETA = 0.95
 SIGMA = (math.pi**-0.5, 1.0 / math.pi, math.pi**-1.5)
 
 

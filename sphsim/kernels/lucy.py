@@ -4,6 +4,8 @@ import math
 from sphsim._jit import jit_term
 
 SUPPORT = 1.0
+# eta for variable_h: the kernel width of the M4 spline at eta = 1.2 (see kernels/cubic.py).
+ETA = 2.3
 SIGMA = (5.0 / 4.0, 5.0 / math.pi, 105.0 / (16.0 * math.pi))
 
 

@@ -8,6 +8,8 @@ import math
 from sphsim._jit import jit_term
 
 SUPPORT = 3.0
+# eta for variable_h: the kernel width of the M4 spline at eta = 1.2 (see kernels/cubic.py).
+ETA = 0.95
 _E9 = math.exp(-9.0)
 SIGMA = (
     1.0 / (math.sqrt(math.pi) * math.erf(3.0)),

@@ -8,6 +8,8 @@ import math
 from sphsim._jit import jit_term
 
 SUPPORT = 2.0
+# eta for variable_h: the kernel width of the M4 spline at eta = 1.2 (see kernels/cubic.py).
+ETA = 1.3
 SIGMA = (5.0 / 8.0, 7.0 / (4.0 * math.pi), 21.0 / (16.0 * math.pi))
 W_DWQ = {1: "w_dwq_1d"}
 

@@ -1,15 +1,18 @@
 """Effects: one module per physical term, looked up by the name a scene gives in `effects`.
 
 An effect module defines
-  STAGE          "pair" (summed over neighbours) or "particle" (once per particle)
+  STAGE          "pair" (summed over neighbours) or "particle" (once per particle); "smoothing"
+                 for variable_h alone, which changes the loops instead of adding a term
   NEEDS_EOS      True when its term reads pressure or sound speed
   <Name>Params   a NamedTuple of its parameters, defined in the module (so numba caches it) and
                  named uniquely: numba's parallel lowering confuses same-named NamedTuple classes
   params(scene, derived) -> Params
-  term           jitted; pair: term(i, j, dx, dy, dz, w, F, h, S, prm), particle: term(i, S, prm).
+  term           jitted; pair: term(i, j, dx, dy, dz, w, Fi, Fj, h, S, prm), particle: term(i, S, prm).
                  It returns (ax, ay, az, du, vsig): contributions to dv_i/dt and du_i/dt, and the
                  signal speed the term implies (read only when SIGNAL_SPEED is set). Terms are pure: the loop driver does all writing.
-                 grad_i W_ij = F (dx, dy, dz), dx = x_i - x_j.
+                 grad_i W(r_ij, h_i) = Fi (dx, dy, dz) and grad_i W(r_ij, h_j) = Fj (dx, dy, dz),
+                 dx = x_i - x_j, w = W(r_ij, h_i), h the pair's mean smoothing length; with fixed
+                 h, Fi = Fj. P_rho2 holds P_i / (Omega_i rho_i^2) (Omega = 1 with fixed h).
   SIGNAL_SPEED   optional, True when the term's 5th value can exceed the sound speed and must
                  be tracked per pair (viscosity); otherwise the sound speed c_i stands for it
   EVOLVES_U      optional, True when the integrator must evolve u with du/dt (energy equation)
@@ -29,6 +32,7 @@ EFFECTS = {
     "mutual_gravity": "sphsim.physics.mutual_gravity",
     "viscosity": "sphsim.physics.viscosity",
     "energy": "sphsim.physics.energy",
+    "variable_h": "sphsim.physics.variable_h",
 }
 
 EOS = {
@@ -45,3 +49,11 @@ def effect_module(name):
 def eos_module(name):
     """The module of equation of state `name` (a key of EOS)."""
     return importlib.import_module(EOS[name])
+
+
+def smoothing_sections(scene, derived):
+    """(effects, sections) that carry variable_h, 'auto' resolved, into a scene derived from this
+    one (a relaxation); ([], {}) with fixed h, without importing variable_h at all."""
+    if "variable_h" not in scene.effects:
+        return [], {}
+    return effect_module("variable_h").sections(scene, derived)

@@ -21,8 +21,8 @@ def params(scene, derived):
 
 
 @jit_term
-def term(i, j, dx, dy, dz, w, F, h, S, prm):
-    """(P_i/rho_i^2) m_j v_ij . grad_i W_ij; adds to du_i/dt."""
+def term(i, j, dx, dy, dz, w, Fi, Fj, h, S, prm):
+    """(P_i/rho_i^2) m_j v_ij . grad_i W_ij(h_i); adds to du_i/dt (variable h: P_rho2 has 1/Omega_i)."""
     vr = ((S.v[0, i] - S.v[0, j]) * dx + (S.v[1, i] - S.v[1, j]) * dy
           + (S.v[2, i] - S.v[2, j]) * dz)
-    return 0.0, 0.0, 0.0, prm.scale * S.P_rho2[i] * S.m[j] * vr * F, 0.0
+    return 0.0, 0.0, 0.0, prm.scale * S.P_rho2[i] * S.m[j] * vr * Fi, 0.0

@@ -53,15 +53,19 @@ def derive(scene):
 
 def relaxation_scene(scene, spec, h):
     """The damped single-star scene that relaxes one star of the collision."""
+    from sphsim.physics import smoothing_sections
+
+    smoothing_effects, smoothing = smoothing_sections(scene, derive(scene))
     return scene_from_dict({
-        "scene": "toy_star", "dim": scene.dim, "effects": ["pressure", "toy_gravity", "damping"],
+        "scene": "toy_star", "dim": scene.dim,
+        "effects": ["pressure", "toy_gravity", "damping"] + smoothing_effects,
         "particles": {"n": spec.n, "seed": spec.seed},
         "star": {"mass": spec.mass, "radius": spec.radius},
         "eos": {"kind": "polytropic", "k": scene.eos.k, "n": scene.eos.n},
         "damping": {"nu": scene.collision.relax_nu},
         "kernel": {"kind": scene.kernel.kind, "h": h},
         "time": {"t_end": scene.collision.relax_time, "dt": "auto", "cfl": scene.time.cfl},
-        "output": {"every": scene.collision.relax_time},
+        "output": {"every": scene.collision.relax_time}, **smoothing,
     })
 
 
@@ -78,7 +82,7 @@ def relaxed_star(scene, name, h):
 
 
 # Keys a relaxed snapshot must share with the star it stands in for.
-_MATCH = ("dim", "particles.n", "star.mass", "star.radius", "eos.k", "eos.n", "kernel.kind", "kernel.h", "kernel.h_factor")
+_MATCH = ("dim", "particles.n", "star.mass", "star.radius", "eos.k", "eos.n", "kernel.kind", "kernel.h")
 
 
 def _read_relaxed(key, path, relax):

@@ -86,15 +86,18 @@ def _relaxed(scene, derived):
     from sphsim.config import scene_from_dict
     from sphsim.simulation import Simulation
 
+    from sphsim.physics import smoothing_sections
+
+    smoothing_effects, smoothing = smoothing_sections(scene, derived)
     relax = scene_from_dict({
-        "dim": scene.dim, "effects": ["pressure", "toy_gravity", "damping"],
+        "dim": scene.dim, "effects": ["pressure", "toy_gravity", "damping"] + smoothing_effects,
         "particles": {"n": scene.particles.n, "seed": scene.particles.seed},
         "star": {"mass": scene.star.mass, "radius": scene.star.radius},
         "eos": {"kind": "polytropic", "k": scene.eos.k, "n": scene.eos.n},
         "toy_gravity": {"lambda": derived.lam}, "damping": {"nu": scene.initial.relax_nu},
         "kernel": {"kind": scene.kernel.kind, "h": derived.h},
         "time": {"t_end": scene.initial.relax_time, "dt": "auto"},
-        "output": {"every": scene.initial.relax_time}})
+        "output": {"every": scene.initial.relax_time}, **smoothing})
     S = Simulation(relax).run_to_end()
     return new_particles(S.x, np.zeros_like(S.v), S.m, S.h, u=S.u, ids=S.ids)
 

@@ -1,0 +1,75 @@
+"""Variable smoothing length: h_i = eta (m_i/rho_i)^(1/d), solved together with rho_i.
+
+Springel & Hernquist (2002), Price (2012, J. Comp. Phys. 231, 759, sec. 2.4-2.5). Each particle's
+h_i and rho_i = sum_j m_j W(r_ij, h_i) are found by Newton-Raphson on
+f(h) = rho(h) - m_i (eta/h)^d, and the forces carry the grad-h term
+Omega_i = 1 + (h_i / (d rho_i)) sum_j m_j dW_ij/dh_i through P_i / (Omega_i rho_i^2), which keeps
+momentum and energy conserved when h varies in space and time.
+
+This is not a term: it changes the density and force loops themselves (sphsim/scheme.py writes
+the variable-h drivers when a scene names it), so a fixed-h scene compiles none of it.
+"""
+from typing import NamedTuple
+
+STAGE = "smoothing"
+NEEDS_EOS = False
+
+# Omega_i falls towards 0 only for a particle with almost no neighbours (its density is all
+# self-contribution); the floor keeps P/(Omega rho^2) finite for such a particle.
+OMEGA_FLOOR = 0.1
+# Auto bounds on h, as factors of the scene's fixed-h rule: wide enough for the density range of
+# the shipped scenes (Sod: 8x), narrow enough that a particle flying off (whose h would grow
+# without bound) cannot make the cells, which follow the largest h, swallow the whole domain.
+H_MAX_FACTOR = 5.0
+H_MIN_FACTOR = 0.02
+
+
+class VariableHParams(NamedTuple):
+    eta: float
+    tolerance: float        # |dh| / h at which Newton-Raphson stops
+    max_iterations: int
+    h_min: float
+    h_max: float
+
+
+def resolve(scene, derived):
+    """{eta, h_min, h_max} with 'auto' replaced: eta is the kernel's ETA (the width of the M4
+    spline at eta = 1.2) times kernel.h_factor, the smoothing knob of every auto rule."""
+    from sphsim import kernels
+    from sphsim.config import AUTO
+
+    vh = scene.variable_h
+    eta = kernels.kernel_module(scene.kernel.kind).ETA * scene.kernel.h_factor
+    return dict(eta=eta if vh.eta == AUTO else vh.eta,
+                h_min=H_MIN_FACTOR * derived.h if vh.h_min == AUTO else vh.h_min,
+                h_max=H_MAX_FACTOR * derived.h if vh.h_max == AUTO else vh.h_max)
+
+
+def params(scene, derived):
+    r = resolve(scene, derived)
+    return VariableHParams(eta=r["eta"], tolerance=scene.variable_h.tolerance,
+                           max_iterations=scene.variable_h.max_iterations,
+                           h_min=min(r["h_min"], r["h_max"]), h_max=r["h_max"])
+
+
+def sections(scene, derived):
+    """Effects and config sections that carry variable h into a scene derived from this one
+    (a relaxation), with every 'auto' resolved."""
+    r = resolve(scene, derived)
+    return ["variable_h"], {"variable_h": {**r, "tolerance": scene.variable_h.tolerance,
+                                           "max_iterations": scene.variable_h.max_iterations}}
+
+
+def report(status, ids, prm):
+    """A one-line account of the particles whose h did not settle (status from the density
+    pass), or None when all converged."""
+    import numpy as np
+
+    problems = []
+    for code, what in ((1, f"reached variable_h.h_max = {prm.h_max:.4g} (too few neighbours)"),
+                       (3, f"reached variable_h.h_min = {prm.h_min:.4g} (crowded together)"),
+                       (2, f"did not converge in {prm.max_iterations} iterations")):
+        hit = np.flatnonzero(status == code)
+        if hit.size:
+            problems.append(f"{hit.size} particle{'s' if hit.size > 1 else ''} {what}, e.g. ID {ids[hit[0]]}")
+    return "variable_h: " + "; ".join(problems) if problems else None

@@ -1,0 +1,150 @@
+"""Variable smoothing length (Price 2012): the h-rho solve, grad-h forces, conservation, limits."""
+import numpy as np
+import pytest
+
+from sphsim.particles import new_particles
+from sphsim.scheme import generate_source
+from sphsim.scenes.toy_star import derive
+from sphsim.simulation import Forces, Simulation, diagnostics, resolved_parameters
+
+from helpers import scene, unpermute
+import naive
+
+WIDE = {"eta": 1.2, "h_min": 1e-3, "h_max": 5.0}
+
+
+SIDE = {1: 200, 2: 15, 3: 6}   # lattice points per axis: ~200 particles
+
+
+def clumpy_state(dim, seed):
+    """A jittered lattice stretched outwards: density falls ~10x from centre to edge, so h must
+    vary, while every particle keeps an SPH-like neighbourhood. (Pure random positions give
+    close pairs for which rho(h) = m (eta/h)^d also has small spurious roots.)"""
+    rng = np.random.default_rng(seed)
+    axis = np.linspace(-1, 1, SIDE[dim])
+    grid = np.meshgrid(*[axis] * dim, indexing="ij")
+    n = axis.size**dim
+    x = np.zeros((3, n))
+    x[:dim] = np.array([g.ravel() for g in grid]) + rng.uniform(-0.1, 0.1, (dim, n)) * (axis[1] - axis[0])
+    x[:dim] *= 0.3 * (1 + (2 if dim < 3 else 1) * (x[:dim] ** 2).sum(axis=0))
+    v = np.zeros((3, n))
+    v[:dim] = rng.normal(size=(dim, n))
+    return new_particles(x, v, rng.uniform(0.5, 1.5, n) / n, 0.1)
+
+
+def gas_scene(dim, kernel="cubic_spline"):
+    """One effect set for the loop tests (each distinct set is one more numba compilation)."""
+    return scene(dim=dim, effects=["pressure", "viscosity", "energy", "variable_h"],
+                 eos={"kind": "ideal_gas", "gamma": 5 / 3}, viscosity={"alpha": 1.0, "beta": 2.0},
+                 kernel={"kind": kernel, "h": 0.1}, variable_h=WIDE)
+
+
+@pytest.mark.parametrize(("kernel", "dim"), [("cubic_spline", 1), ("cubic_spline", 2),
+                                             ("cubic_spline", 3), ("wendland_c2", 3)])
+def test_h_and_density_solve_h_equals_eta_m_over_rho(kernel, dim):
+    sc = gas_scene(dim, kernel)
+    S0 = clumpy_state(dim, seed=dim)
+    x0, m0 = S0.x.copy(), S0.m.copy()
+    forces = Forces(sc, derive(sc))
+    S, _ = forces(S0)
+    assert forces.smoothing_report is None
+    h = unpermute(S, S.h)
+    assert h.max() / h.min() > 2.0   # the cloud really asks for different h
+    np.testing.assert_allclose(h, naive.smoothing_lengths(x0, m0, 1.2, kernel, dim), rtol=1e-5)
+    rho, omega = naive.density_at(x0, m0, h, kernel, dim)
+    np.testing.assert_allclose(unpermute(S, S.rho), rho, rtol=1e-12)
+    np.testing.assert_allclose(h, 1.2 * (m0 / rho) ** (1 / dim), rtol=1e-5)
+    np.testing.assert_allclose(unpermute(S, S.omega), omega, rtol=1e-6)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_grad_h_forces_match_reference(dim):
+    sc = gas_scene(dim)
+    S0 = clumpy_state(dim, seed=10 + dim)
+    S0.u[:] = np.random.default_rng(1).uniform(0.5, 1.5, S0.m.size)
+    x0, v0, m0, u0 = S0.x.copy(), S0.v.copy(), S0.m.copy(), S0.u.copy()
+    S, _ = Forces(sc, derive(sc))(S0)
+    h = unpermute(S, S.h)
+    rho, omega = unpermute(S, S.rho), unpermute(S, S.omega)
+    P = (5 / 3 - 1) * rho * u0
+    cs = np.sqrt(5 / 3 * P / rho)
+    acc, dudt = naive.grad_h_terms(x0, v0, m0, rho, P, omega, cs, h, "cubic_spline", dim, 1.0, 2.0)
+    assert np.abs(omega - 1).max() > 0.05   # the grad-h terms really matter here
+    np.testing.assert_allclose(unpermute(S, S.a), acc, rtol=0, atol=1e-12 * np.abs(acc).max())
+    np.testing.assert_allclose(unpermute(S, S.dudt), dudt, rtol=0, atol=1e-12 * np.abs(dudt).max())
+
+
+def test_momentum_stays_at_round_off():
+    sim = Simulation(scene(dim=2, effects=["pressure", "viscosity", "energy", "variable_h"],
+                           eos={"kind": "ideal_gas", "gamma": 5 / 3}, kernel={"kind": "cubic_spline"},
+                           particles={"n": 300, "seed": 1}, time={"dt": "auto", "t_end": 100.0}))
+    rng = np.random.default_rng(0)
+    sim.state.v[:2] = 0.3 * rng.normal(size=(2, 300))
+    p0 = (sim.state.m * sim.state.v).sum(axis=1)
+    scale = float(np.sum(sim.state.m * np.abs(sim.state.v).max()))
+    for _ in range(30):   # the cloud expands; long before its edge reaches h_max
+        sim.advance()
+    assert np.abs((sim.state.m * sim.state.v).sum(axis=1) - p0).max() < 1e-13 * scale
+    assert sim.state.h.max() / sim.state.h.min() > 1.5
+
+
+def energy_drift(dt):
+    """Largest |E(t) - E(0)| / E(0) of an undamped oscillating 2D star with variable h."""
+    sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "variable_h"], particles={"n": 200},
+                           kernel={"kind": "cubic_spline"}, time={"dt": dt, "t_end": 1.0}))
+    e0 = diagnostics(sim.state, sim.forces)["total_energy"]
+    worst = 0.0
+    while not sim.finished:
+        sim.advance()
+        worst = max(worst, abs(diagnostics(sim.state, sim.forces)["total_energy"] - e0) / e0)
+    return worst
+
+
+def test_total_energy_error_falls_4x_when_dt_halves():
+    # With grad-h terms the SPH equations conserve energy exactly in time-continuous form, so
+    # what is left is the leapfrog's dt^2 error. (Without Omega, E drifts at every dt.)
+    coarse, fine = energy_drift(0.01), energy_drift(0.005)
+    assert coarse < 1e-3
+    assert 3.0 < coarse / fine < 5.5
+
+
+def test_fixed_h_scene_compiles_no_smoothing_solve():
+    fixed = generate_source("cubic_spline", 2, ["pressure"], "polytropic")
+    variable = generate_source("cubic_spline", 2, ["pressure", "variable_h"], "polytropic")
+    assert "max_iterations" not in fixed and "omega" not in fixed and "Fj" not in fixed
+    assert "max_iterations" in variable and "S.omega[i]" in variable
+
+
+def test_a_particle_far_from_the_rest_is_capped_at_h_max_and_reported(tmp_path):
+    sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"],
+                           particles={"n": 100}, time={"t_end": 0.2, "dt": 0.01},
+                           output={"every": 0.2}))
+    S = sim.state
+    S.x[:, 0] = [50.0, 0.0, 0.0]   # one particle 50 star radii away
+    sim.state, _ = sim.forces(S)
+    h_max = sim.forces.h_params.h_max
+    warnings = []
+    sim.run(tmp_path, warn=warnings.append)
+    far = sim.state.ids == S.ids[0]
+    assert sim.state.h[far][0] == h_max
+    assert np.isfinite(sim.state.a).all() and np.isfinite(sim.state.rho).all()
+    assert len(warnings) == 1 and "variable_h.h_max" in warnings[0] and f"ID {S.ids[0]}" in warnings[0]
+    assert sim.state.h[~far].max() < 0.5 * h_max   # the star kept its own smoothing lengths
+
+
+def test_coincident_particles_stay_finite():
+    sc = scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"], kernel={"h": 0.1})
+    x = np.zeros((3, 4))
+    x[0, 3] = 0.05
+    forces = Forces(sc, derive(sc))
+    S, _ = forces(new_particles(x, np.zeros((3, 4)), np.full(4, 0.25), 0.1))
+    assert np.all(np.isfinite(S.a)) and np.all(np.isfinite(S.rho)) and np.all(S.h > 0)
+
+
+def test_eta_auto_follows_the_kernel_and_h_factor_and_is_recorded():
+    sc = scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"],
+               particles={"n": 400}, kernel={"kind": "cubic_spline", "h_factor": 1.5})
+    params = resolved_parameters(sc)
+    assert params["variable_h.eta"] == pytest.approx(1.2 * 1.5)   # M4's conventional eta, scaled
+    assert params["variable_h.h_max"] == pytest.approx(5 * params["kernel.h"])
+    # Neighbours within 2h in the settled star: pi (2 eta)^2 = 18 at eta = 1.2, scaled by 1.5^2.
