@@ -147,4 +147,7 @@ def test_eta_auto_follows_the_kernel_and_h_factor_and_is_recorded():
     params = resolved_parameters(sc)
     assert params["variable_h.eta"] == pytest.approx(1.2 * 1.5)   # M4's conventional eta, scaled
     assert params["variable_h.h_max"] == pytest.approx(5 * params["kernel.h"])
-    # Neighbours within 2h in the settled star: pi (2 eta)^2 = 18 at eta = 1.2, scaled by 1.5^2.
+    # Never fewer neighbours than the fixed-h rule: in 1D that rule (K = 11.38 within 2h over
+    # the star's length 2R) is the larger, eta = h N / 2R.
+    one_d = resolved_parameters(scene(dim=1, effects=["pressure", "variable_h"], particles={"n": 100}))
+    assert one_d["variable_h.eta"] == pytest.approx(one_d["kernel.h"] * 100 / 1.5)

@@ -85,3 +85,24 @@ def test_verify_command_prints_the_table_and_writes_figures(tmp_path):
     assert (tmp_path / "mode_1.png").is_file()
     bad = CliRunner().invoke(main, ["verify", "--case", "nope"])
     assert bad.exit_code == 2 and "unknown case 'nope'" in bad.output
+
+
+def test_variable_h_halves_the_sod_error_of_fixed_h(tmp_path):
+    """N_left = 400, cubic spline. Measured L1 density error: fixed h 1.57%, variable h 0.73%
+    (velocity 6.3% -> 3.3%): the dense left state gets the smaller h it can afford."""
+    fixed = only(verify.shock_tube(400, tmp_path / "fixed"), "L1 density error")["error"]
+    variable_rows = verify.shock_tube(400, tmp_path / "variable", {"variable_h": True})
+    variable = only(variable_rows, "L1 density error")["error"]
+    assert variable < 0.01
+    assert variable < 0.6 * fixed
+    assert only(variable_rows, "L1 velocity error")["error"] < 0.045
+
+
+def test_static_star_with_variable_h_converges(tmp_path):
+    """2D, truncated Gaussian, eta auto (0.95). Measured L1: 2.8% at N = 100, 0.87% at N = 400
+    (fixed h: 1.8%, 0.42%): variable h converges, at about N^-0.85, but on this smooth star,
+    whose density falls to zero at its edge, it is less accurate per particle than fixed h."""
+    coarse = verify.static_profile(2, 100, tmp_path, {"variable_h": True})[0]["error"]
+    fine = verify.static_profile(2, 400, tmp_path, {"variable_h": True})[0]["error"]
+    assert fine < 0.012
+    assert fine < coarse / 2.5

@@ -33,13 +33,19 @@ class VariableHParams(NamedTuple):
 
 
 def resolve(scene, derived):
-    """{eta, h_min, h_max} with 'auto' replaced: eta is the kernel's ETA (the width of the M4
-    spline at eta = 1.2) times kernel.h_factor, the smoothing knob of every auto rule."""
+    """{eta, h_min, h_max} with 'auto' replaced. eta: the larger of the kernel's ETA (its width
+    equal to the M4 spline's at eta = 1.2) times kernel.h_factor, and the eta the scene's fixed-h
+    rule amounts to at the mean spacing. Too few neighbours let rho(h) = m (eta/h)^d gain spurious
+    roots at close pairs (measured: the 1D toy star pairs up at the truncated Gaussian's 0.95,
+    and a random 2D cloud sends particles to h_max with the cubic spline at 0.95); so variable h
+    never has fewer neighbours than fixed h at mean density, nor fewer than the kernel's norm."""
     from sphsim import kernels
     from sphsim.config import AUTO
+    from sphsim.scenes import scene_module
 
     vh = scene.variable_h
-    eta = kernels.kernel_module(scene.kernel.kind).ETA * scene.kernel.h_factor
+    rule = derived.h / scene_module(scene.scene).mean_spacing(scene)
+    eta = max(kernels.kernel_module(scene.kernel.kind).ETA * scene.kernel.h_factor, rule)
     return dict(eta=eta if vh.eta == AUTO else vh.eta,
                 h_min=H_MIN_FACTOR * derived.h if vh.h_min == AUTO else vh.h_min,
                 h_max=H_MAX_FACTOR * derived.h if vh.h_max == AUTO else vh.h_max)

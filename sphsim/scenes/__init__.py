@@ -3,6 +3,7 @@
 A scene module defines
   SECTIONS                     the config sections only it reads (others' are refused)
   derive(scene) -> Derived     values the config leaves implicit (lambda, smoothing length, ...)
+  mean_spacing(scene)          (V/N)^(1/d) of the start: h / it is the eta of the fixed-h rule
   initial_state(scene, derived) -> (Particles, {file name: (Particles, parameters)})
                                the start state, and extra snapshots to save with the run
 """

@@ -33,6 +33,14 @@ def particle_count(scene):
     return scene.star1.n + scene.star2.n
 
 
+def mean_spacing(scene):
+    """(V/N)^(1/d) at star 1's radius with N = N1 + N2, the length the h rule scales."""
+    from sphsim.scenes.toy_star import UNIT_BALL_VOLUME
+
+    s1, s2, d = scene.star1, scene.star2, scene.dim
+    return s1.radius * (UNIT_BALL_VOLUME[d - 1] / (s1.n + s2.n)) ** (1.0 / d)
+
+
 def derive(scene):
     s1, s2, eos, d = scene.star1, scene.star2, scene.eos, scene.dim
     lam = scene.toy_gravity.lam

@@ -29,6 +29,11 @@ def particle_count(scene):
     return tube.n_left + int(tube.half_width / dx_right) + 1
 
 
+def mean_spacing(scene):
+    """The right (coarser) spacing, the length the h rule scales."""
+    return _spacings(scene.shock_tube)[1]
+
+
 def derive(scene):
     tube = scene.shock_tube
     if scene.dim != 1:

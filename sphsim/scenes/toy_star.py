@@ -3,6 +3,7 @@
 Particles are placed uniformly at random in a segment, disc or ball of radius R, each of
 mass M/N, at rest. The star settles (with damping) into the exact polytrope under -lambda x.
 """
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,6 +36,14 @@ def auto_smoothing_length(radius, n, dim):
 
 
 COUNT_KEY = "particles.n"
+
+UNIT_BALL_VOLUME = (2.0, math.pi, 4.0 * math.pi / 3.0)   # length, area, volume of radius 1
+
+
+def mean_spacing(scene):
+    """(V/N)^(1/d) of the star: h / mean_spacing is the eta the fixed-h rule amounts to."""
+    d = scene.dim
+    return scene.star.radius * (UNIT_BALL_VOLUME[d - 1] / scene.particles.n) ** (1.0 / d)
 
 
 def particle_count(scene):
