@@ -122,6 +122,44 @@ def verify(quick, output, only):
 
 
 @main.command()
+@click.argument("sweep_file", required=False, metavar="SWEEP.yaml")
+@click.option("--scheduler", metavar="ADDRESS", help="Submit to this Dask scheduler (tcp://host:port) "
+              "instead of starting a local cluster.")
+@click.option("--workers", type=click.IntRange(min=1), help="Local cluster size (default: one per core).")
+@click.option("--output", "-o", type=click.Path(file_okay=False),
+              help="Sweep folder (default: output/sweeps/NAME): results.csv and runs/.")
+@click.option("--retry-failed", is_flag=True, help="Run the points recorded as failed again.")
+@click.option("--plot", "plot_dir", type=click.Path(file_okay=False), metavar="DIR",
+              help="Draw the results in DIR (a sweep folder) instead of running.")
+def sweep(sweep_file, scheduler, workers, output, retry_failed, plot_dir):
+    """Run the grid of runs in SWEEP.yaml on Dask, one row per run in DIR/results.csv.
+
+    Runs already in results.csv are skipped, so the same command finishes an interrupted sweep."""
+    from sphsim.sweep import SweepError, load_sweep, run_sweep
+
+    if (sweep_file is None) == (plot_dir is None):
+        raise InputError("give a sweep file to run, or --plot DIR to draw a sweep's results")
+    if workers is not None and scheduler is not None:
+        raise InputError("--workers sizes the local cluster; an existing --scheduler has its own")
+    try:
+        if plot_dir is not None:
+            from sphsim.sweep.plot import plot_sweep
+
+            for path in plot_sweep(plot_dir):
+                click.echo(f"figure: {path}")
+            return
+        spec = load_sweep(sweep_file)
+        out = output or f"output/sweeps/{Path(sweep_file).stem}"
+        try:
+            run_sweep(spec, out, scheduler, workers, retry_failed, echo=click.echo)
+        except KeyboardInterrupt:
+            raise Interrupted(f"interrupted; the finished runs are in {out}/results.csv: run the same "
+                              "command again to finish the rest") from None
+    except SweepError as err:
+        raise InputError(str(err)) from None
+
+
+@main.command()
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Movie path (default: DIR/movie.mp4 or .gif).")
 @click.option("--fps", type=click.IntRange(min=1), default=12, show_default=True)

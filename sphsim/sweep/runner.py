@@ -1,0 +1,155 @@
+"""Run a sweep's points on Dask (dask.distributed), recording each run as it finishes.
+
+Dask, not a pool of our own: it schedules on one machine or many with the same code, retries a
+task whose worker died (distributed.scheduler.allowed-failures, then KilledWorker), and a user
+with a cluster already has a scheduler to point us at. Without --scheduler a LocalCluster of
+single-threaded worker processes runs here, each worker with one numba thread, so concurrent
+runs do not fight over cores.
+"""
+import copy
+import logging
+import os
+import shutil
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import yaml
+
+from sphsim.sweep.spec import SweepError, points
+from sphsim.sweep.table import ResultsTable, table_columns
+
+RESULTS = "results.csv"
+ERROR_CHARS = 400   # a results cell, not a log: a KilledWorker message runs to a paragraph
+
+
+def one_line(err):
+    text = " ".join(f"{err.__class__.__name__}: {err}".split())
+    return text if len(text) <= ERROR_CHARS else text[:ERROR_CHARS - 3] + "..."
+
+
+def execute(scene_data, overrides, folder, record, threads=None):
+    """The task: build and run one point into `folder`, then measure it. Never raises: a run
+    that fails (bad combination, blow-up) comes back as status 'failed' with its error."""
+    from sphsim import quantities
+    from sphsim.config import apply_overrides, scene_from_dict
+    from sphsim.simulation import Simulation, check_memory
+
+    if threads is not None:
+        import numba
+
+        numba.set_num_threads(threads)
+    shutil.rmtree(folder, ignore_errors=True)   # what an interrupted attempt left: start clean
+    started = time.perf_counter()
+    try:
+        scene = scene_from_dict(apply_overrides(copy.deepcopy(scene_data), [*overrides, f"output.dir={folder}"]))
+        check_memory(scene)
+        Simulation(scene).run(folder)
+        wall = time.perf_counter() - started
+        return {**quantities.measure(record, folder, wall), "status": "ok", "wall_s": wall}
+    except Exception as err:  # noqa: BLE001 -- recorded, never raised: one run must not stop the sweep
+        return {"status": "failed", "wall_s": time.perf_counter() - started, "error": one_line(err)}
+
+
+def local_cores():
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+@contextmanager
+def connect(scheduler=None, workers=None):
+    """(client, numba threads per run, description): an existing scheduler, or a local cluster."""
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as err:
+            raise SweepError(f"--scheduler: cannot reach {scheduler} ({one_line(err)})") from None
+        with client:
+            n = len(client.scheduler_info().get("workers", {}))
+            yield client, None, f"the Dask scheduler at {scheduler} ({n} workers now)"
+        return
+    n = workers or local_cores()
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                      env={"NUMBA_NUM_THREADS": "1"}, silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        yield client, 1, f"a local Dask cluster of {n} workers (1 numba thread each)"
+
+
+def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, echo=print, client=None):
+    """Run every point of `sweep` not yet in DIR/results.csv; returns {ok, failed, total, table}.
+
+    `client` (with its numba thread count) reuses a connection: the benchmark runs several sweeps
+    on one cluster."""
+    out = Path(output).resolve()
+    todo_all = points(sweep)          # validates every point before anything is written
+    table = ResultsTable(out / RESULTS, table_columns(sweep))
+    _write_definition(sweep, out)
+    ids = {p.id for p in todo_all}
+    if retry_failed:
+        table.drop({i for i, r in table.rows.items() if r["status"] != "ok"})
+    todo = [p for p in todo_all if p.id not in table.rows]
+    finished = len(todo_all) - len(todo)
+    stray = len(set(table.rows) - ids)
+    echo(f"sweep: {len(todo_all)} runs; skipping {finished} finished runs already in {table.path}"
+         + (f" ({stray} rows there belong to points no longer in the sweep; kept)" if stray else ""))
+    if todo:
+        if client is not None:
+            _submit_all(client[0], client[1], sweep, todo, out, table, echo, client[2])
+        else:
+            with connect(scheduler, workers) as (c, threads, where):
+                _submit_all(c, threads, sweep, todo, out, table, echo, where)
+    statuses = [table.rows[p.id]["status"] for p in todo_all if p.id in table.rows]
+    ok, failed = statuses.count("ok"), len(statuses) - statuses.count("ok")
+    echo(f"results: {table.path} ({ok} ok, {failed} failed, {len(todo_all) - len(statuses)} missing)")
+    return {"ok": ok, "failed": failed, "total": len(todo_all), "table": table.path}
+
+
+def _write_definition(sweep, out):
+    """The sweep as run, beside its results (what --plot reads)."""
+    tmp = out / ".sweep.yaml.tmp"
+    tmp.write_text(yaml.safe_dump(sweep.to_dict(), sort_keys=False))
+    os.replace(tmp, out / "sweep.yaml")
+
+
+def _submit_all(client, threads, sweep, todo, out, table, echo, where):
+    from distributed import as_completed
+
+    echo(f"running {len(todo)} on {where}")
+    data, record = sweep.scene_data(), list(sweep.record)
+    futures = {client.submit(execute, data, p.overrides, str(out / "runs" / p.name), record, threads,
+                             key=f"sphsim-run-{p.id}-{os.urandom(3).hex()}", pure=False): p for p in todo}
+    started, counts = time.perf_counter(), {"ok": 0, "failed": 0}
+    for future in as_completed(futures):
+        point = futures.pop(future)
+        try:
+            result = future.result()
+        except Exception as err:  # noqa: BLE001 -- KilledWorker after the retries, a lost scheduler: a failed row
+            result = {"status": "failed", "error": one_line(err)}
+        table.append(_row(point, result, out))
+        counts[result["status"]] += 1
+        echo(_progress(point, result, counts, len(futures), time.perf_counter() - started))
+
+
+def _row(point, result, out):
+    return {"id": point.id, **dict(point.values), "seed": point.seed,
+            "folder": str(Path("runs") / point.name), **result}
+
+
+def _progress(point, result, counts, left, elapsed):
+    done = counts["ok"] + counts["failed"]
+    eta = elapsed / done * left
+    what = " ".join(f"{k}={v}" for k, v in point.values) + (f" seed={point.seed}" if point.seed is not None else "")
+    wall = f"{result['wall_s']:.2f} s" if "wall_s" in result else "-"
+    line = (f"{result['status']:<6} {what}  [{wall}]   done {counts['ok']}, failed {counts['failed']}, "
+            f"left {left}, ETA {_duration(eta)}")
+    return line + (f"\n       {result['error']}" if result["status"] != "ok" else "")
+
+
+def _duration(seconds):
+    seconds = round(seconds)
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}" if seconds >= 3600 \
+        else f"{seconds // 60}:{seconds % 60:02d}"
