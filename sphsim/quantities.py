@@ -73,13 +73,27 @@ def _mode(run):
     return m, analytic.mode_frequency(p["toy_gravity.lambda"], gamma, m), p["exact.radius"]
 
 
+def crossing_period(t, a):
+    """Period of an oscillation from the mean spacing of its zero crossings (two per period),
+    each crossing the root of a cubic through the four samples around it. Snapshots sample
+    coarsely: at output.every = 0.2 on the 1D m = 2 mode the linear interpolation of
+    verify.zero_crossing_period is off by 2.5e-4, the cubic by < 1e-5 (against every step)."""
+    crossings = []
+    for i in np.flatnonzero(np.sign(a[:-1]) * np.sign(a[1:]) < 0):
+        lo, hi = max(i - 1, 0), min(i + 3, t.size)
+        fit = np.polynomial.Polynomial.fit(t[lo:hi], a[lo:hi], hi - lo - 1)
+        roots = [r.real for r in fit.roots() if abs(r.imag) < 1e-12 and t[i] <= r.real <= t[i + 1]]
+        crossings.append(roots[0] if roots else t[i] - a[i] * (t[i + 1] - t[i]) / (a[i + 1] - a[i]))
+    return 2.0 * float(np.mean(np.diff(crossings))) if len(crossings) >= 3 else math.nan
+
+
 def mode_frequency(run):
-    """omega from the zero crossings of the velocity projected on the mode, snapshot by snapshot
-    (the projection of sphsim verify, sampled at output.every)."""
-    from sphsim.verify import mode_measure, zero_crossing_period
+    """omega from the zero crossings of the velocity projected on the mode (the projection of
+    sphsim verify), snapshot by snapshot."""
+    from sphsim.verify import mode_measure
 
     m, _, radius = _mode(run)
-    return 2.0 * math.pi / zero_crossing_period(*run.series(mode_measure(m, radius)))
+    return 2.0 * math.pi / crossing_period(*run.series(mode_measure(m, radius)))
 
 
 def mode_frequency_error(run):
@@ -89,10 +103,8 @@ def mode_frequency_error(run):
 
 def oscillation_period(run):
     """Period of A = sum m x.v / sum m |x|^2 (breathing, homologous) from the snapshots."""
-    from sphsim.verify import zero_crossing_period
-
     slope = lambda S: float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))
-    return zero_crossing_period(*run.series(slope))
+    return crossing_period(*run.series(slope))
 
 
 def _relative(snap):

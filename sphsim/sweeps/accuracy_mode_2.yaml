@@ -2,7 +2,7 @@
 # the frequency from the zero crossings of the velocity projected on the mode, against the exact
 # omega_2 (analytic.mode_frequency). t_end = 8.6 is about 4 periods.
 scene: toystar_1d_modes
-set: {perturbation.mode: 2, time.t_end: 8.6, output.every: 0.1}
+set: {perturbation.mode: 2, time.t_end: 8.6, output.every: 0.2}
 vary:
   - particles.n: [25, 50, 100, 200, 400, 800, 1600, 3200]
     kernel.kind: [truncated_gaussian, cubic_spline, wendland_c2]

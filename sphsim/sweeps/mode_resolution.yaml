@@ -1,7 +1,7 @@
 # 1D linear mode frequencies against resolution: modes m = 1, 2, 3 of the relaxed 1D star,
 # N from 25 to 800, three random placements each (particles.seed 0, 1, 2).
 scene: toystar_1d_modes
-set: {time.t_end: 12.0, output.every: 0.1}
+set: {time.t_end: 12.0, output.every: 0.2}
 vary:
   particles.n: {start: 25, stop: 800, num: 6, log: true}
   perturbation.mode: [1, 2, 3]
