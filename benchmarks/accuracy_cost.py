@@ -3,131 +3,130 @@
 Knobs: particle count (over two decades, for each kernel), kernel, smoothing length (a factor
 on the scene's h rule) and time step (the Courant factor of dt: auto). Cases: the 2D static star
 (L1 density error), the 1D m = 2 mode (frequency error) and the Sod tube (L1 density error at
-t = 0.2). Runs one after another on this machine (numba threads: --threads), writes a CSV and a
-log-log plot of error against time with each case's Pareto front, and prints the cheapest
-setting that reaches 10%, 1% and 0.1% error on each case.
+t = 0.2). The grids are the shipped sweeps sweeps/accuracy_*.yaml, run by the sweep machinery on
+one local Dask cluster (one single-threaded worker per core, so a wall time is one run on one
+core) after every worker has run each kernel once, so compilation stays out of the timings.
+Writes a CSV and a log-log plot of error against time with each case's Pareto front, and prints
+the cheapest setting that reaches 10%, 1% and 0.1% error on each case.
 
-    python benchmarks/accuracy_cost.py [--quick] [--threads 2] [--out output/accuracy_cost]
-(Fixed against variable h joins the sweep when variable smoothing lengths exist.)
+    python benchmarks/accuracy_cost.py [--quick] [--workers 2] [--out output/accuracy_cost] [--docs]
+
+Finished runs are kept in OUT/CASE/results.csv and not run again: delete OUT to time afresh.
+(Fixed against variable h: add the variable_h block to the sweeps; nothing here changes.)
 """
 import argparse
 import csv
-import json
+import dataclasses
+import shutil
 import tempfile
 from pathlib import Path
 
-import numba
+from sphsim.sweep import execute, load_sweep, points, run_sweep
+from sphsim.sweep import plot as sweep_plot
+from sphsim.sweep.runner import connect
 
-from sphsim import verify
-
-KERNELS = ["truncated_gaussian", "cubic_spline", "wendland_c2"]
-
-
-def case_runner(case):
-    if case == "static_2d":
-        return lambda n, knobs, out: verify.static_profile(2, n, out, knobs)[0]
-    if case == "mode_2":
-        return lambda n, knobs, out: verify.linear_mode(2, n, out, knobs=knobs)[0]
-    return lambda n, knobs, out: next(r for r in verify.shock_tube(n, out, knobs) if "density" in r["quantity"])
+CASES = {   # name: (shipped sweep, error quantity, particle-count key, title)
+    "static_2d": ("accuracy_static_2d", "profile_error", "particles.n", "2D static star: L1 density"),
+    "mode_2": ("accuracy_mode_2", "mode_frequency_error", "particles.n", "1D mode m = 2: frequency"),
+    "sod": ("accuracy_sod", "sod_density_error", "shock_tube.n_left", "Sod tube t = 0.2: L1 density"),
+}
+TARGETS = (0.1, 0.01, 0.001)
+DOCS = Path(__file__).resolve().parent.parent / "docs"
 
 
-def settings(case, quick):
-    """(n, knobs) pairs: an N sweep per kernel, then h factor and Courant factor at a middle N."""
-    sizes = {"static_2d": [100, 200, 400, 800, 1600, 3200, 6400, 12800],
-             "mode_2": [25, 50, 100, 200, 400, 800, 1600, 3200],
-             "sod": [50, 100, 200, 400, 800, 1600, 3200, 6400]}[case]
-    if quick:
-        sizes = sizes[::2][:3]
-    mid = sizes[len(sizes) // 2]
-    runs = [(n, {"kernel": k}) for k in KERNELS for n in sizes]
-    runs += [(mid, {"kernel": "cubic_spline", "h_factor": f}) for f in (0.8, 1.3, 1.6)]
-    runs += [(mid, {"kernel": "cubic_spline", "cfl": c}) for c in (0.15, 0.6)]
-    return runs
+def quick(sweep, n_key):
+    """The CI-sized grid: every other N of the first three, the knob blocks at the middle one."""
+    sizes = dict(sweep.blocks[0].params)[n_key][::2][:3]
+    blocks = [dataclasses.replace(b, params=tuple((k, sizes if i == 0 else (sizes[1],)) if k == n_key else (k, v)
+                                                  for k, v in b.params)) for i, b in enumerate(sweep.blocks)]
+    return dataclasses.replace(sweep, blocks=tuple(blocks))
 
 
-def pareto(rows):
-    """Rows no other row beats on both wall time and error."""
-    front, best = [], float("inf")
-    for r in sorted(rows, key=lambda r: (r["wall_s"], r["error"])):
-        if r["error"] < best:
-            front.append(r)
-            best = r["error"]
-    return front
+def warm_up(client, sweep, n_key):
+    """Run the smallest point of each kernel on every worker (compiles, or loads numba's cache)."""
+    smallest = {}
+    for p in sorted(points(sweep), key=lambda p: dict(p.values)[n_key]):
+        smallest.setdefault(dict(p.values)["kernel.kind"], p)
+    data = sweep.scene_data()
+
+    def work():
+        for p in smallest.values():
+            with tempfile.TemporaryDirectory() as tmp:
+                execute(data, p.overrides, tmp, [], threads=1)
+
+    client.run(work)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--workers", type=int, help="local cluster size (default: one per core)")
     parser.add_argument("--out", default="output/accuracy_cost")
+    parser.add_argument("--docs", action="store_true", help="also copy the CSV and plot into docs/")
     args = parser.parse_args()
-    numba.set_num_threads(args.threads)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = Path(args.out) / ("quick" if args.quick else "full")
+    sweeps = {}
+    for case, (name, _, n_key, _) in CASES.items():
+        sweep = load_sweep(name)
+        sweeps[case] = quick(sweep, n_key) if args.quick else sweep
+    with connect(workers=args.workers) as connection:
+        for case, sweep in sweeps.items():
+            warm_up(connection[0], sweep, CASES[case][2])
+            run_sweep(sweep, out / case, connection=connection)
+    rows = table(out)
+    write_csv(rows, out / "accuracy_cost.csv")
+    report(rows)
+    draw(out, out / "accuracy_cost.png")
+    print(f"\ntable: {out / 'accuracy_cost.csv'}\nplot: {out / 'accuracy_cost.png'}")
+    if args.docs:
+        for name in ("accuracy_cost.csv", "accuracy_cost.png"):
+            shutil.copy(out / name, DOCS / name)
+
+
+def table(out):
+    """One row per finished run of every case: case, n, kernel, h factor, cfl, error, wall time."""
     rows = []
-    for case in ("static_2d", "mode_2", "sod"):
-        run = case_runner(case)
-        smallest = min(n for n, _ in settings(case, args.quick))
-        for kernel in KERNELS:   # compile first: wall times below are warm
-            with tempfile.TemporaryDirectory() as tmp:
-                run(smallest, {"kernel": kernel}, tmp)
-        for n, knobs in settings(case, args.quick):
-            with tempfile.TemporaryDirectory() as tmp:
-                result = run(n, knobs, tmp)
-            knobs = {"kernel": "truncated_gaussian", "h_factor": 1.0, "cfl": 0.3,
-                     **({"kernel": "cubic_spline"} if case == "sod" else {}), **knobs}
-            rows.append(dict(case=case, n=n, **knobs, error=result["error"], wall_s=result["wall_s"]))
-            print(json.dumps(rows[-1]), flush=True)
-    with open(out / "accuracy_cost.csv", "w", newline="") as f:
+    for case, (_, error, n_key, _) in CASES.items():
+        _, results = sweep_plot.load(out / case)
+        rows += [dict(case=case, n=int(r[n_key]), kernel=r["kernel.kind"], h_factor=r["kernel.h_factor"],
+                      cfl=r["time.cfl"], error=r[error], wall_s=r["wall_s"]) for r in results]
+    return rows
+
+
+def write_csv(rows, path):
+    with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    report(rows)
-    draw(rows, out / "accuracy_cost.png")
-    print(f"\ntable: {out / 'accuracy_cost.csv'}\nplot: {out / 'accuracy_cost.png'}")
+
+
+def cheapest(rows, target):
+    """The fastest row at or below `target` error, or None."""
+    ok = [r for r in rows if r["error"] <= target]
+    return min(ok, key=lambda r: r["wall_s"]) if ok else None
 
 
 def report(rows):
     print(f"\n{'case':<10} {'target':>7}  cheapest setting that reaches it")
-    for case in ("static_2d", "mode_2", "sod"):
+    for case in CASES:
         mine = [r for r in rows if r["case"] == case]
-        for target in (0.1, 0.01, 0.001):
-            ok = [r for r in mine if r["error"] <= target]
-            if not ok:
+        for target in TARGETS:
+            r = cheapest(mine, target)
+            if r is None:
                 print(f"{case:<10} {target:>7.1%}  not reached (best {min(r['error'] for r in mine):.2%})")
                 continue
-            r = min(ok, key=lambda r: r["wall_s"])
             print(f"{case:<10} {target:>7.1%}  N = {r['n']}, {r['kernel']}, h x {r['h_factor']}, "
                   f"cfl {r['cfl']}: error {r['error']:.3%} in {r['wall_s']:.2f} s")
 
 
-def draw(rows, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6), constrained_layout=True)
-    markers = {"truncated_gaussian": "o", "cubic_spline": "s", "wendland_c2": "^"}
-    for ax, case in zip(axes, ("static_2d", "mode_2", "sod")):
-        mine = [r for r in rows if r["case"] == case]
-        for kernel, marker in markers.items():
-            sweep = [r for r in mine if r["kernel"] == kernel and r["h_factor"] == 1.0 and r["cfl"] == 0.3]
-            ax.loglog([r["wall_s"] for r in sweep], [r["error"] for r in sweep], marker + "-", alpha=0.7,
-                      label=f"{kernel}, N sweep")
-        other = [r for r in mine if r["h_factor"] != 1.0 or r["cfl"] != 0.3]
-        ax.loglog([r["wall_s"] for r in other], [r["error"] for r in other], "x", color="k",
-                  label="h factor / cfl varied")
-        front = pareto(mine)
-        ax.loglog([r["wall_s"] for r in front], [r["error"] for r in front], "-", color="red", lw=2.5,
-                  alpha=0.4, label="Pareto front")
-        for target in (0.1, 0.01, 0.001):
-            ax.axhline(target, color="0.8", lw=0.8, ls=":")
-        ax.set_xlabel("wall time [s] (2 cores)")
+def draw(out, path):
+    plt = sweep_plot._plt()
+    fig, axes = plt.subplots(1, len(CASES), figsize=(15, 4.6), constrained_layout=True)
+    for ax, (case, (_, error, _, title)) in zip(axes, CASES.items()):
+        spec, rows = sweep_plot.load(out / case)
+        x, group, others = sweep_plot.axes_of(spec, rows)
+        sweep_plot.pareto_panel(ax, rows, error, x, group, others, title)
         ax.set_ylabel("relative error")
-        ax.set_title({"static_2d": "2D static star: L1 density", "mode_2": "1D mode m = 2: frequency",
-                      "sod": "Sod tube t = 0.2: L1 density"}[case])
-        ax.grid(True, which="both", alpha=0.2)
     axes[0].legend(fontsize=8)
     fig.savefig(path, dpi=100)
 

@@ -79,10 +79,10 @@ def connect(scheduler=None, workers=None):
         yield client, 1, f"a local Dask cluster of {n} workers (1 numba thread each)"
 
 
-def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, echo=print, client=None):
+def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, echo=print, connection=None):
     """Run every point of `sweep` not yet in DIR/results.csv; returns {ok, failed, total, table}.
 
-    `client` (with its numba thread count) reuses a connection: the benchmark runs several sweeps
+    `connection` (what connect() yields) reuses one cluster: the benchmark runs several sweeps
     on one cluster."""
     out = Path(output).resolve()
     todo_all = points(sweep)          # validates every point before anything is written
@@ -97,8 +97,8 @@ def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, e
     echo(f"sweep: {len(todo_all)} runs; skipping {finished} finished runs already in {table.path}"
          + (f" ({stray} rows there belong to points no longer in the sweep; kept)" if stray else ""))
     if todo:
-        if client is not None:
-            _submit_all(client[0], client[1], sweep, todo, out, table, echo, client[2])
+        if connection is not None:
+            _submit_all(*connection[:2], sweep, todo, out, table, echo, connection[2])
         else:
             with connect(scheduler, workers) as (c, threads, where):
                 _submit_all(c, threads, sweep, todo, out, table, echo, where)
