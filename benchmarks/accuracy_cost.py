@@ -88,8 +88,8 @@ def table(out):
     rows = []
     for case, (_, error, n_key, _) in CASES.items():
         _, results = sweep_plot.load(out / case)
-        rows += [dict(case=case, n=int(r[n_key]), kernel=r["kernel.kind"], h_factor=r["kernel.h_factor"],
-                      cfl=r["time.cfl"], error=r[error], wall_s=r["wall_s"]) for r in results]
+        rows += [{"case": case, "n": int(r[n_key]), "kernel": r["kernel.kind"], "h_factor": r["kernel.h_factor"],
+                      "cfl": r["time.cfl"], "error": r[error], "wall_s": r["wall_s"]} for r in results]
     return rows
 
 

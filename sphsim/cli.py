@@ -128,10 +128,12 @@ def verify(quick, output, only):
 @click.option("--workers", type=click.IntRange(min=1), help="Local cluster size (default: one per core).")
 @click.option("--output", "-o", type=click.Path(file_okay=False),
               help="Sweep folder (default: output/sweeps/NAME): results.csv and runs/.")
+@click.option("--threads", type=click.IntRange(min=1), default=1, show_default=True,
+              help="Numba threads per run (the local cluster gets cores / threads workers).")
 @click.option("--retry-failed", is_flag=True, help="Run the points recorded as failed again.")
 @click.option("--plot", "plot_dir", type=click.Path(file_okay=False), metavar="DIR",
               help="Draw the results in DIR (a sweep folder) instead of running.")
-def sweep(sweep_file, scheduler, workers, output, retry_failed, plot_dir):
+def sweep(sweep_file, scheduler, workers, output, threads, retry_failed, plot_dir):
     """Run the grid of runs in SWEEP.yaml on Dask, one row per run in DIR/results.csv.
 
     Runs already in results.csv are skipped, so the same command finishes an interrupted sweep."""
@@ -151,7 +153,7 @@ def sweep(sweep_file, scheduler, workers, output, retry_failed, plot_dir):
         spec = load_sweep(sweep_file)
         out = output or f"output/sweeps/{Path(sweep_file).stem}"
         try:
-            run_sweep(spec, out, scheduler, workers, retry_failed, echo=click.echo)
+            run_sweep(spec, out, scheduler, workers, retry_failed, echo=click.echo, threads=threads)
         except KeyboardInterrupt:
             raise Interrupted(f"interrupted; the finished runs are in {out}/results.csv: run the same "
                               "command again to finish the rest") from None

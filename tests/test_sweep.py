@@ -197,8 +197,7 @@ def test_a_worker_that_dies_mid_run_is_retried_or_recorded_failed(tmp_path, allo
                                    set={**TINY["set"], "initial.relax_time": 2.0}))
     out = tmp_path / "out"
     with dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}), \
-            LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None,
-                         env={"NUMBA_NUM_THREADS": "1"}, silence_logs=50) as cluster, \
+            LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=50) as cluster, \
             Client(cluster) as client:
         done = threading.Event()
         thread = threading.Thread(target=lambda: (run_sweep(sweep, out, scheduler=cluster.scheduler_address,

@@ -3,8 +3,13 @@
 Dask, not a pool of our own: it schedules on one machine or many with the same code, retries a
 task whose worker died (distributed.scheduler.allowed-failures, then KilledWorker), and a user
 with a cluster already has a scheduler to point us at. Without --scheduler a LocalCluster of
-single-threaded worker processes runs here, each worker with one numba thread, so concurrent
-runs do not fight over cores.
+single-threaded worker processes runs here, one per core, and every run uses one numba thread
+(--threads), so concurrent runs do not fight over cores.
+
+The thread count is set inside the task with numba.set_num_threads, not through the workers'
+NUMBA_NUM_THREADS: dask applies a worker's env after the spawned process has imported the
+parent's __main__, and where that imports numba (a benchmark script) the pool is already
+launched at the default size; numba then refuses the changed variable at its next compile.
 """
 import copy
 import logging
@@ -28,17 +33,16 @@ def one_line(err):
     return text if len(text) <= ERROR_CHARS else text[:ERROR_CHARS - 3] + "..."
 
 
-def execute(scene_data, overrides, folder, record, threads=None):
+def execute(scene_data, overrides, folder, record, threads=1):
     """The task: build and run one point into `folder`, then measure it. Never raises: a run
     that fails (bad combination, blow-up) comes back as status 'failed' with its error."""
+    import numba
+
     from sphsim import quantities
     from sphsim.config import apply_overrides, scene_from_dict
     from sphsim.simulation import Simulation, check_memory
 
-    if threads is not None:
-        import numba
-
-        numba.set_num_threads(threads)
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     shutil.rmtree(folder, ignore_errors=True)   # what an interrupted attempt left: start clean
     started = time.perf_counter()
     try:
@@ -59,8 +63,9 @@ def local_cores():
 
 
 @contextmanager
-def connect(scheduler=None, workers=None):
-    """(client, numba threads per run, description): an existing scheduler, or a local cluster."""
+def connect(scheduler=None, workers=None, threads=1):
+    """(client, numba threads per run, description): an existing scheduler, or a local cluster
+    of `workers` processes (default: as many as the cores hold runs of `threads` threads)."""
     from distributed import Client, LocalCluster
 
     if scheduler:
@@ -70,16 +75,16 @@ def connect(scheduler=None, workers=None):
             raise SweepError(f"--scheduler: cannot reach {scheduler} ({one_line(err)})") from None
         with client:
             n = len(client.scheduler_info().get("workers", {}))
-            yield client, None, f"the Dask scheduler at {scheduler} ({n} workers now)"
+            yield client, threads, f"the Dask scheduler at {scheduler} ({n} workers now)"
         return
-    n = workers or local_cores()
+    n = workers or max(1, local_cores() // threads)
     with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                      env={"NUMBA_NUM_THREADS": "1"}, silence_logs=logging.ERROR) as cluster, \
-            Client(cluster) as client:
-        yield client, 1, f"a local Dask cluster of {n} workers (1 numba thread each)"
+                      silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+        yield client, threads, f"a local Dask cluster of {n} workers ({threads} numba thread(s) per run)"
 
 
-def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, echo=print, connection=None):
+def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, echo=print, connection=None,
+              threads=1):
     """Run every point of `sweep` not yet in DIR/results.csv; returns {ok, failed, total, table}.
 
     `connection` (what connect() yields) reuses one cluster: the benchmark runs several sweeps
@@ -100,8 +105,8 @@ def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, e
         if connection is not None:
             _submit_all(*connection[:2], sweep, todo, out, table, echo, connection[2])
         else:
-            with connect(scheduler, workers) as (c, threads, where):
-                _submit_all(c, threads, sweep, todo, out, table, echo, where)
+            with connect(scheduler, workers, threads) as (c, n, where):
+                _submit_all(c, n, sweep, todo, out, table, echo, where)
     statuses = [table.rows[p.id]["status"] for p in todo_all if p.id in table.rows]
     ok, failed = statuses.count("ok"), len(statuses) - statuses.count("ok")
     echo(f"results: {table.path} ({ok} ok, {failed} failed, {len(todo_all) - len(statuses)} missing)")
