@@ -99,6 +99,7 @@ def test_log_range_zip_and_product():
      "zip needs lists of equal length (got particles.n: 2, kernel.kind: 1)"),
     ({"vary": {"particles.n": {"start": 1, "stop": 10}}}, "particles.n.num: expected an integer >= 1"),
     ({"vary": {"particles.seed": [1, 2]}}, "seed_key: particles.seed is also varied"),
+    ({"seed_key": "particles.sed"}, "seed_key: particles.sed is not an integer key of scene 'toy_star'"),
 ])
 def test_bad_sweep_file_is_one_line_exit_2_and_writes_nothing(tmp_path, changes, message):
     result = invoke("sweep", write_sweep(tmp_path, **changes), "--output", tmp_path / "out")
@@ -197,7 +198,7 @@ def test_a_worker_that_dies_mid_run_is_retried_or_recorded_failed(tmp_path, allo
                                    set={**TINY["set"], "initial.relax_time": 2.0}))
     out = tmp_path / "out"
     with dask.config.set({"distributed.scheduler.allowed-failures": allowed_failures}), \
-            LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None, silence_logs=50) as cluster, \
+            LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0", silence_logs=50) as cluster, \
             Client(cluster) as client:
         done = threading.Event()
         thread = threading.Thread(target=lambda: (run_sweep(sweep, out, scheduler=cluster.scheduler_address,

@@ -81,10 +81,13 @@ def main_line(rows, others):
 
 def log_if_fits(ax, xs, ys):
     """Log axes where every value is positive and they span more than a decade."""
-    for values, setter in ((xs, ax.set_xscale), (ys, ax.set_yscale)):
+    from matplotlib.ticker import NullFormatter
+
+    for values, axis in ((xs, ax.xaxis), (ys, ax.yaxis)):
         values = [v for v in values if isinstance(v, float) and math.isfinite(v)]
         if values and min(values) > 0 and max(values) > 10 * min(values):
-            setter("log")
+            (ax.set_xscale if axis is ax.xaxis else ax.set_yscale)("log")
+            axis.set_minor_formatter(NullFormatter())   # labelled minor ticks crowd a short span
 
 
 def quantity_panel(ax, rows, x, y, group, others):

@@ -60,6 +60,7 @@ class Point:
     seed: object       # the first seed key's value, or None where the scene has none
     id: str            # hash of the base scene's content and the overrides: stable across runs
     name: str          # readable folder name, ending in the id
+    particles: int = 0  # how many particles it runs: the biggest start first
 
 
 @dataclass(frozen=True)
@@ -260,6 +261,9 @@ def points(sweep):
     data = sweep.scene_data()
     fixed = [override(k, v) for k, v in sweep.fixed]
     base = _resolve(data, fixed, "set")
+    for key in sweep.seed_keys:
+        if not isinstance(base.get(key), int) or isinstance(base.get(key), bool):
+            raise SweepError(f"seed_key: {key} is not an integer key of scene '{base['scene']}'")
     combos = {json.dumps(c): c for b in sweep.blocks for c in b.combos()}   # union: once each
     combos = list(combos.values()) or [()]
     out = []
@@ -267,24 +271,29 @@ def points(sweep):
         seeds = [override(k, base[k] + repeat) for k in sweep.seed_keys] if sweep.repeats > 1 else []
         sets = tuple(fixed + [override(k, v) for k, v in combo] + seeds)
         where = "point " + ", ".join(f"{k}={v}" for k, v in combo) + (f" repeat {repeat}" if seeds else "")
-        resolved = _resolve(data, sets, where)
+        resolved, particles = _resolve(data, sets, where, count=True)
         values = tuple((k, resolved[k]) for k in sweep.varied)
         seed = resolved[sweep.seed_keys[0]] if sweep.seed_keys else None
-        out.append(_point(data, sets, values, seed, repeat if seeds else None))
+        out.append(_point(data, sets, values, seed, repeat if seeds else None, particles))
     return out
 
 
-def _resolve(data, sets, where):
-    """{dotted key: value} of the base scene with `sets` applied, or a SweepError."""
+def _resolve(data, sets, where, count=False):
+    """{dotted key: value} of the base scene with `sets` applied (and its particle count), or a
+    SweepError."""
+    from sphsim.scenes import scene_module
+
     try:
-        return flatten(scene_from_dict(apply_overrides(copy.deepcopy(data), sets)))
+        scene = scene_from_dict(apply_overrides(copy.deepcopy(data), sets))
     except ConfigError as err:
         raise SweepError(f"{where}: {err}") from None
+    return (flatten(scene), scene_module(scene.scene).particle_count(scene)) if count else flatten(scene)
 
 
-def _point(data, sets, values, seed, repeat):
+def _point(data, sets, values, seed, repeat, particles):
     digest = hashlib.sha1(json.dumps([data, sets], sort_keys=True, default=str).encode())
     run_id = digest.hexdigest()[:12]
     parts = [f"{k.rsplit('.', 1)[-1]}={v}" for k, v in values] + ([f"seed={seed}"] if repeat is not None else [])
     name = re.sub(r"[^A-Za-z0-9_.=+-]+", "-", "_".join(parts))[:80]
-    return Point(overrides=sets, values=values, seed=seed, id=run_id, name=f"{name}-{run_id}" if name else run_id)
+    return Point(overrides=sets, values=values, seed=seed, id=run_id,
+                 name=f"{name}-{run_id}" if name else run_id, particles=particles)
