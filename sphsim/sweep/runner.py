@@ -16,7 +16,7 @@ import logging
 import os
 import shutil
 import time
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
 import yaml
@@ -78,7 +78,8 @@ def connect(scheduler=None, workers=None, threads=1):
             yield client, threads, f"the Dask scheduler at {scheduler} ({n} workers now)"
         return
     n = workers or max(1, local_cores() // threads)
-    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    # ":0": any free port for the scheduler's HTTP server, so a second sweep here does not warn
+    with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                       silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         yield client, threads, f"a local Dask cluster of {n} workers ({threads} numba thread(s) per run)"
 
@@ -87,37 +88,35 @@ def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, e
               threads=1):
     """Run every point of `sweep` not yet in DIR/results.csv; returns {ok, failed, total, table}.
 
-    `connection` (what connect() yields) reuses one cluster: the benchmark runs several sweeps
-    on one cluster."""
+    `connection` (what connect() yields) lets several sweeps share one cluster (the benchmark)."""
     out = Path(output).resolve()
-    todo_all = points(sweep)          # validates every point before anything is written
+    grid = points(sweep)          # validates every point before anything is written
     table = ResultsTable(out / RESULTS, table_columns(sweep))
-    _write_definition(sweep, out)
-    ids = {p.id for p in todo_all}
     if retry_failed:
         table.drop({i for i, r in table.rows.items() if r["status"] != "ok"})
-    todo = [p for p in todo_all if p.id not in table.rows]
-    finished = len(todo_all) - len(todo)
-    stray = len(set(table.rows) - ids)
-    echo(f"sweep: {len(todo_all)} runs; skipping {finished} finished runs already in {table.path}"
+    todo = [p for p in grid if p.id not in table.rows]
+    stray = len(set(table.rows) - {p.id for p in grid})
+    echo(f"sweep: {len(grid)} runs; skipping {len(grid) - len(todo)} finished runs already in {table.path}"
          + (f" ({stray} rows there belong to points no longer in the sweep; kept)" if stray else ""))
     if todo:
-        if connection is not None:
-            _submit_all(*connection[:2], sweep, todo, out, table, echo, connection[2])
-        else:
-            with connect(scheduler, workers, threads) as (c, n, where):
-                _submit_all(c, n, sweep, todo, out, table, echo, where)
-    statuses = [table.rows[p.id]["status"] for p in todo_all if p.id in table.rows]
+        with nullcontext(connection) if connection else connect(scheduler, workers, threads) as (c, n, where):
+            _prepare(sweep, out)   # only once connected: an unreachable scheduler writes nothing
+            _submit_all(c, n, sweep, todo, out, table, echo, where)
+    statuses = [table.rows[p.id]["status"] for p in grid if p.id in table.rows]
     ok, failed = statuses.count("ok"), len(statuses) - statuses.count("ok")
-    echo(f"results: {table.path} ({ok} ok, {failed} failed, {len(todo_all) - len(statuses)} missing)")
-    return {"ok": ok, "failed": failed, "total": len(todo_all), "table": table.path}
+    echo(f"results: {table.path} ({ok} ok, {failed} failed, {len(grid) - len(statuses)} missing)")
+    return {"ok": ok, "failed": failed, "total": len(grid), "table": table.path}
 
 
-def _write_definition(sweep, out):
-    """The sweep as run, beside its results (what --plot reads)."""
-    tmp = out / ".sweep.yaml.tmp"
-    tmp.write_text(yaml.safe_dump(sweep.to_dict(), sort_keys=False))
-    os.replace(tmp, out / "sweep.yaml")
+def _prepare(sweep, out):
+    """The output folder, with the sweep as run beside its results (what --plot reads)."""
+    try:
+        (out / "runs").mkdir(parents=True, exist_ok=True)
+        tmp = out / ".sweep.yaml.tmp"
+        tmp.write_text(yaml.safe_dump(sweep.to_dict(), sort_keys=False))
+        os.replace(tmp, out / "sweep.yaml")
+    except OSError as err:
+        raise SweepError(f"--output: cannot write to {out} ({err.strerror})") from None
 
 
 def _submit_all(client, threads, sweep, todo, out, table, echo, where):
@@ -126,7 +125,8 @@ def _submit_all(client, threads, sweep, todo, out, table, echo, where):
     echo(f"running {len(todo)} on {where}")
     data, record = sweep.scene_data(), list(sweep.record)
     futures = {client.submit(execute, data, p.overrides, str(out / "runs" / p.name), record, threads,
-                             key=f"sphsim-run-{p.id}-{os.urandom(3).hex()}", pure=False): p for p in todo}
+                             key=f"sphsim-run-{p.id}-{os.urandom(3).hex()}", pure=False,
+                             priority=p.particles): p for p in todo}   # longest first: no idle tail
     started, counts = time.perf_counter(), {"ok": 0, "failed": 0}
     for future in as_completed(futures):
         point = futures.pop(future)

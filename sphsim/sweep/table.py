@@ -37,9 +37,6 @@ class ResultsTable:
         self.rows = {}
         if self.path.is_file():
             self._load()
-        else:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._rewrite([])
 
     def _load(self):
         with open(self.path, newline="") as f:
@@ -59,6 +56,8 @@ class ResultsTable:
         self.rows = {i: r for i, r in self.rows.items() if i not in ids}
 
     def append(self, row):
+        if not self.path.is_file():   # written with the first row: a sweep that never ran leaves none
+            self._rewrite([])
         with open(self.path, "a", newline="") as f:
             csv.writer(f, lineterminator="\n").writerow([cell(row.get(c)) for c in self.columns])
             f.flush()
