@@ -124,9 +124,12 @@ def _submit_all(client, threads, sweep, todo, out, table, echo, where):
 
     echo(f"running {len(todo)} on {where}")
     data, record = sweep.scene_data(), list(sweep.record)
-    futures = {client.submit(execute, data, p.overrides, str(out / "runs" / p.name), record, threads,
-                             key=f"sphsim-run-{p.id}-{os.urandom(3).hex()}", pure=False,
-                             priority=p.particles): p for p in todo}   # longest first: no idle tail
+    futures = {}
+    for p in sorted(todo, key=lambda p: -p.particles):   # longest first: no worker idles at the end
+        future = client.submit(execute, data, p.overrides, str(out / "runs" / p.name), record, threads,
+                               key=f"sphsim-run-{p.id}-{os.urandom(3).hex()}", pure=False,
+                               priority=p.particles)
+        futures[future] = p
     started, counts = time.perf_counter(), {"ok": 0, "failed": 0}
     for future in as_completed(futures):
         point = futures.pop(future)
