@@ -73,6 +73,11 @@ def _short(key):
     return key.rsplit(".", 1)[-1]
 
 
+def label(v):
+    """A group's name: numbers as written (the table's 1 reads back as 1.0)."""
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
 def main_line(rows, others):
     """Rows whose other varied parameters all take their most common value."""
     mode = {k: Counter(str(r[k]) for r in rows).most_common(1)[0][0] for k in others}
@@ -95,15 +100,15 @@ def quantity_panel(ax, rows, x, y, group, others):
     line = main_line(rows, others)
     by_group = defaultdict(lambda: defaultdict(list))
     for r in line:
-        by_group[str(r[group]) if group else ""][r[x]].append(r[y])
-    for label in sorted(by_group, key=_order):
-        points = by_group[label]
+        by_group[label(r[group]) if group else ""][r[x]].append(r[y])
+    for name in sorted(by_group, key=_order):
+        points = by_group[name]
         xs = sorted(points)
         mean = [sum(points[v]) / len(points[v]) for v in xs]
         low = [m - min(points[v]) for v, m in zip(xs, mean)]
         high = [max(points[v]) - m for v, m in zip(xs, mean)]
         ax.errorbar(xs, mean, yerr=[low, high], marker="o", ms=4, capsize=2,
-                    label=f"{_short(group)} = {label}" if group else None)
+                    label=f"{_short(group)} = {name}" if group else None)
     off = [r for r in rows if r not in line]
     if off:
         ax.plot([r[x] for r in off], [r[y] for r in off], "x", color="k", label="other settings")
@@ -127,10 +132,10 @@ def pareto_panel(ax, rows, error, x, group, others, title=""):
     """Error against wall time: each group's main line, crosses off it, the Pareto front in red."""
     rows = [r for r in rows if isinstance(r[error], float) and math.isfinite(r[error])]
     line = main_line(rows, others)
-    for label in sorted({str(r[group]) if group else "" for r in line}, key=_order):
-        mine = sorted((r for r in line if not group or str(r[group]) == label), key=lambda r: r[x])
+    for name in sorted({label(r[group]) if group else "" for r in line}, key=_order):
+        mine = sorted((r for r in line if not group or label(r[group]) == name), key=lambda r: r[x])
         ax.plot([r["wall_s"] for r in mine], [r[error] for r in mine], "o-", ms=4, alpha=0.7,
-                label=f"{label}, {x} sweep" if group else f"{x} sweep")
+                label=f"{name}, {_short(x)} sweep" if group else f"{_short(x)} sweep")
     off = [r for r in rows if r not in line]
     if off:
         ax.plot([r["wall_s"] for r in off], [r[error] for r in off], "x", color="k",
