@@ -12,7 +12,7 @@ the cheapest setting that reaches 10%, 1% and 0.1% error on each case.
     python benchmarks/accuracy_cost.py [--quick] [--workers 2] [--out output/accuracy_cost] [--docs]
 
 Finished runs are kept in OUT/CASE/results.csv and not run again: delete OUT to time afresh.
-(Fixed against variable h: add the variable_h block to the sweeps; nothing here changes.)
+Fixed against variable h: each sweep's last block adds the variable_h effect (column `smoothing`).
 """
 import argparse
 import csv
@@ -43,10 +43,12 @@ def quick(sweep, n_key):
 
 
 def warm_up(client, sweep, n_key):
-    """Run the smallest point of each kernel on every worker (compiles, or loads numba's cache)."""
+    """Run the smallest point of each kernel and effect set on every worker (compiles, or loads
+    numba's cache)."""
     smallest = {}
     for p in sorted(points(sweep), key=lambda p: dict(p.values)[n_key]):
-        smallest.setdefault(dict(p.values)["kernel.kind"], p)
+        values = dict(p.values)
+        smallest.setdefault((values["kernel.kind"], str(values.get("effects"))), p)
     data = sweep.scene_data()
 
     def work():
@@ -84,13 +86,19 @@ def main():
 
 
 def table(out):
-    """One row per finished run of every case: case, n, kernel, h factor, cfl, error, wall time."""
+    """One row per finished run of every case: case, n, kernel, h factor, cfl, fixed or variable h,
+    error, wall time."""
     rows = []
     for case, (_, error, n_key, _) in CASES.items():
         _, results = sweep_plot.load(out / case)
         rows += [{"case": case, "n": int(r[n_key]), "kernel": r["kernel.kind"], "h_factor": r["kernel.h_factor"],
-                      "cfl": r["time.cfl"], "error": r[error], "wall_s": r["wall_s"]} for r in results]
+                      "cfl": r["time.cfl"], "smoothing": smoothing(r), "error": r[error], "wall_s": r["wall_s"]}
+                 for r in results]
     return rows
+
+
+def smoothing(result):
+    return "variable h" if "variable_h" in str(result.get("effects", "")) else "fixed h"
 
 
 def write_csv(rows, path):
@@ -116,7 +124,7 @@ def report(rows):
                 print(f"{case:<10} {target:>7.1%}  not reached (best {min(r['error'] for r in mine):.2%})")
                 continue
             print(f"{case:<10} {target:>7.1%}  N = {r['n']}, {r['kernel']}, h x {r['h_factor']}, "
-                  f"cfl {r['cfl']}: error {r['error']:.3%} in {r['wall_s']:.2f} s")
+                  f"cfl {r['cfl']}, {r['smoothing']}: error {r['error']:.3%} in {r['wall_s']:.2f} s")
 
 
 def draw(out, path):
@@ -126,6 +134,11 @@ def draw(out, path):
         spec, rows = sweep_plot.load(out / case)
         x, group, others = sweep_plot.axes_of(spec, rows)
         sweep_plot.pareto_panel(ax, rows, error, x, group, others, title)
+        variable = sorted((r for r in rows if smoothing(r) == "variable h" and isinstance(r[error], float)),
+                          key=lambda r: r[x])
+        if variable:   # drawn over its crosses: the fixed-against-variable-h axis
+            ax.plot([r["wall_s"] for r in variable], [r[error] for r in variable], "s--", ms=5,
+                    color="tab:purple", label=f"variable h ({variable[0]['kernel.kind']}), {x} sweep")
         ax.set_ylabel("relative error")
     axes[0].legend(fontsize=8)
     fig.savefig(path, dpi=100)

@@ -8,6 +8,8 @@ vary:
     kernel.kind: [truncated_gaussian, cubic_spline, wendland_c2]
   - {particles.n: 400, kernel.kind: cubic_spline, kernel.h_factor: [0.8, 1.3, 1.6]}
   - {particles.n: 400, kernel.kind: cubic_spline, time.cfl: [0.15, 0.6]}
-  # Fixed against variable smoothing length: a block varying `effects` once variable_h exists.
+  # Fixed against variable smoothing length (smaller N: variable h costs several times more per
+  # step on the star, whose edge takes the largest h, which the cells follow).
+  - {particles.n: [50, 100, 200, 400], kernel.kind: cubic_spline, effects: [[pressure, toy_gravity, variable_h]]}
 record: [mode_frequency_error, mode_frequency, wall_s]
 plot: {x: particles.n, group: kernel.kind, pareto: mode_frequency_error}

@@ -8,7 +8,9 @@ vary:
     kernel.kind: [truncated_gaussian, cubic_spline, wendland_c2]
   - {particles.n: 1600, kernel.kind: cubic_spline, kernel.h_factor: [0.8, 1.3, 1.6]}
   - {particles.n: 1600, kernel.kind: cubic_spline, time.cfl: [0.15, 0.6]}
-  # Fixed against variable smoothing length: once the variable_h effect exists, add a block
-  # varying `effects` between the list above and the same list with variable_h.
+  # Fixed against variable smoothing length (smaller N: variable h costs several times more per
+  # step on the star, whose edge takes the largest h, which the cells follow).
+  - {particles.n: [100, 200, 400, 800], kernel.kind: truncated_gaussian,
+     effects: [[pressure, toy_gravity, damping, variable_h]]}
 record: [profile_error, wall_s]
 plot: {x: particles.n, group: kernel.kind, pareto: profile_error}
