@@ -51,11 +51,27 @@ def same(recorded, value):
     return float(recorded) == value or (math.isnan(float(recorded)) and math.isnan(value))
 
 
+def run_alone(sweep, point, folder):
+    """`sphsim run` of one point in a process of its own, as a user runs it."""
+    sets = [a for s in point.overrides for a in ("--set", s)]
+    cmd = [sys.executable, "-m", "sphsim.cli", "run", sweep.scene, *sets, "--output", str(folder),
+           "--threads", "1", "--no-plot"]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+
+
 @pytest.fixture(scope="module")
 def tiny_sweep(tmp_path_factory):
-    """The TINY sweep run once with `sphsim sweep` on a 2-worker local cluster."""
+    """The TINY sweep run once with `sphsim sweep` on a 2-worker local cluster.
+
+    One point runs first in a process of its own, so that the sweep's workers and the runs it
+    is compared with all load the same machine code from numba's cache: code numba has just
+    compiled in memory can differ in the last bit from what it wrote to the cache (fastmath
+    lets it vectorise the pair sums differently), so a cold start is not bitwise reproducible."""
     root = tmp_path_factory.mktemp("sweep")
     path = write_sweep(root)
+    sweep = load_sweep(path)
+    warm = run_alone(sweep, points(sweep)[0], root / "warm-up")
+    assert warm.returncode == 0, warm.stderr
     result = invoke("sweep", path, "--workers", 2, "--output", root / "out")
     assert result.exit_code == 0, result.output
     return path, root / "out", result.output
@@ -132,9 +148,8 @@ def test_sweep_gives_bitwise_the_table_of_sphsim_run_one_by_one(tiny_sweep, tmp_
     assert len(ok) == 4
     for n, point in enumerate(ok):
         folder = tmp_path / f"run{n}"
-        sets = [a for s in point.overrides for a in ("--set", s)]
-        result = invoke("run", sweep.scene, *sets, "--output", folder, "--threads", 1, "--no-plot")
-        assert result.exit_code == 0, result.output
+        result = run_alone(sweep, point, folder)
+        assert result.returncode == 0, result.stderr
         alone = quantities.measure([q for q in sweep.record if q != "wall_s"], folder)
         assert all(same(rows[point.id][c], v) for c, v in alone.items()), (point, rows[point.id], alone)
         assert rows[point.id]["seed"] == str(point.seed) and float(rows[point.id]["wall_s"]) > 0
