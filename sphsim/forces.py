@@ -11,9 +11,10 @@ from sphsim.scheme import load_scheme_module, term_effects
 # Cells are a hair wider than the kernel support so that rounding in (x - x_min)/size can never
 # put two particles closer than the support into non-adjacent cells.
 _CELL_MARGIN = 1.0 + 1e-10
-# Variable h: cells sized for 1.2x the largest h of the last step leave room for h to grow
-# within a step; a particle that needs more makes the cells grow and the density pass rerun.
-_SEARCH_MARGIN = 1.2
+# Variable h: cells sized for 1.05x the largest h of the last step leave room for h to grow
+# within a step (measured: 1.3x faster than 1.2x); a particle that needs more makes the cells
+# grow 1.25x and the density pass rerun.
+_SEARCH_MARGIN = 1.05
 
 
 class Forces:
@@ -51,7 +52,7 @@ class Forces:
         t0 = perf_counter()
         if self.variable:
             S, cells = self._variable_density(S)
-            geometry = (cells.cell_of, cells.rows, self.sigma)
+            geometry = (cells.cell_of, cells.rows, self.sigma, self.support)
             t0 = t1 = t2 = perf_counter()   # _variable_density timed its own search and solve
         else:
             cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
@@ -83,14 +84,14 @@ class Forces:
             order = cells.order if order is None else order[cells.order]
             status = np.empty(S.m.size, dtype=np.int8)
             t1 = perf_counter()
-            self.module.density(S, cells.cell_of, cells.rows, self.sigma, p.eta, p.tolerance,
+            self.module.density(S, cells.cell_of, cells.rows, self.sigma, self.support, p.eta, p.tolerance,
                                 p.max_iterations, p.h_min, h_search, self.smoothing.OMEGA_FLOOR, status)
             t2 = perf_counter()
             self.timings["neighbours"] += t1 - t0
             self.timings["density"] += t2 - t1
             if h_search >= p.h_max or not (status == 1).any():
                 break
-            h_search = min(p.h_max, 2.0 * h_search)
+            h_search = min(p.h_max, 1.25 * h_search)
         self.smoothing_report = self.smoothing.report(status, S.ids, p)
         return S, cells._replace(order=order)
 

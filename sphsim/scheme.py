@@ -81,7 +81,7 @@ def equation_of_state(S, prm):
 # converge in max_iterations, 3 wants h below h_min.
 _DENSITY_VARIABLE = '''
 @jit(parallel=True)
-def density(S, cell_of, rows, sigma, eta, tolerance, max_iterations, h_min, h_limit, omega_floor, status):
+def density(S, cell_of, rows, sigma, support, eta, tolerance, max_iterations, h_min, h_limit, omega_floor, status):
     """h_i and rho_i = sum_j m_j W(|x_i - x_j|, h_i) together, and the grad-h factor Omega_i."""
     x = S.x
     m = S.m
@@ -106,9 +106,10 @@ def density(S, cell_of, rows, sigma, eta, tolerance, max_iterations, h_min, h_li
                 for j in range(uint64(rows[c, r, 0]), uint64(rows[c, r, 1])):
 {dx}
                     q = sqrt({r2}) * hinv
-                    w, g = kernel(q)
-                    acc += m[j] * w
-                    dacc += m[j] * ({dim}.0 * w + q * q * g)
+                    if q < support:   # cells follow the largest h: most candidates lie outside
+                        w, g = kernel(q)
+                        acc += m[j] * w
+                        dacc += m[j] * ({dim}.0 * w + q * q * g)
             hd = {pow_hinv}
             rho_i = sigma * hd * acc
             drho_dh = -sigma * hd * hinv * dacc
@@ -189,13 +190,14 @@ _PAIR_BLOCK_VARIABLE = '''\
             for j in range(uint64(rows[c, r, 0]), uint64(rows[c, r, 1])):
 {dx}
                 rij = sqrt({r2})
-                w, g = kernel(rij * hinv)
-                w *= wnorm
-                Fi = gnorm * g
-                hjinv = 1.0 / hh[j]
-                wj, gj = kernel(rij * hjinv)
-                Fj = sigma * {pow_hjinv} * hjinv * hjinv * gj
-                h = 0.5 * (hi + hh[j])
+                if rij < support * max(hi, hh[j]):   # outside both supports: nothing to add
+                    w, g = kernel(rij * hinv)
+                    w *= wnorm
+                    Fi = gnorm * g
+                    hjinv = 1.0 / hh[j]
+                    wj, gj = kernel(rij * hjinv)
+                    Fj = sigma * {pow_hjinv} * hjinv * hjinv * gj
+                    h = 0.5 * (hi + hh[j])
 {calls}
 '''
 
@@ -253,7 +255,8 @@ def generate_source(kernel_name, dim, effect_names, eos_name):
     powers = dict(pow_hinv=_power("hinv", dim), pow_hjinv=_power("hjinv", dim), pow_eta=_power("eta", dim))
     if pair_calls:
         template = _PAIR_BLOCK_VARIABLE if variable else _PAIR_BLOCK
-        pair_block = template.format(calls="\n".join(pair_calls), **_geometry(dim, 8), **powers)
+        calls = [" " * 4 + c for c in pair_calls] if variable else pair_calls   # inside the support test
+        pair_block = template.format(calls="\n".join(calls), **_geometry(dim, 8), **powers)
     source = _HEADER.format(kernel=kernel_name, dim=dim, effects=list(effect_names),
                             imports="\n".join(imports))
     if variable:
@@ -262,7 +265,7 @@ def generate_source(kernel_name, dim, effect_names, eos_name):
         source += _DENSITY.format(**_geometry(dim, 8))
     if eos_name is not None:
         source += _EOS.format(omega=" * S.omega[i]" if variable else "")
-    h_args, h_setup = ("sigma", "    hh = S.h\n") if variable else ("h, wnorm, gnorm", "    hinv = 1.0 / h\n")
+    h_args, h_setup = ("sigma, support", "    hh = S.h\n") if variable else ("h, wnorm, gnorm", "    hinv = 1.0 / h\n")
     source += _ACCELERATIONS.format(prm_args=prm_args, pair_block=pair_block, h_args=h_args, h_setup=h_setup,
                                     particle_block="\n".join(particle_calls),
                                     vs_start="S.cs[i]" if eos_name is not None else "0.0")
