@@ -206,15 +206,24 @@ class Simulation:
         return min(dt, self.outputs.every)
 
     def courant_warning(self):
-        """A message when a fixed dt exceeds the Courant step by COURANT_WARN_FACTOR, else None."""
+        """A message when a fixed dt exceeds the Courant step, or the step an effect's own
+        timescale allows (toy gravity's oscillation, damping's decay), by COURANT_WARN_FACTOR;
+        else None."""
         if self.adaptive:
             return None
         limit, dt, cfl = self.courant_dt(), self.scene.time.dt, self.scene.time.cfl
-        if dt <= COURANT_WARN_FACTOR * limit:
-            return None
-        return (f"time.dt = {dt:g} is {dt / limit:.1f}x the Courant limit {cfl:g} h/v_sig = "
-                f"{limit:.3g} at step {self.step}, t = {self.time:.4g}: the run may go unstable "
-                f"or lose accuracy; set time.dt <= {limit:.2g} or time.dt: auto")
+        where = f"at step {self.step}, t = {self.time:.4g}: the run may go unstable or lose accuracy"
+        if dt > COURANT_WARN_FACTOR * limit:
+            return (f"time.dt = {dt:g} is {dt / limit:.1f}x the Courant limit {cfl:g} h/v_sig = "
+                    f"{limit:.3g} {where}; set time.dt <= {limit:.2g} or time.dt: auto")
+        # The effects' own limits do not change during a run (unlike the Courant step), and a
+        # step past them fails whatever the resolution: e.g. toy gravity with a huge lambda.
+        own = self.forces.max_dt(self.scene.time.force_factor)
+        if dt > COURANT_WARN_FACTOR * own:
+            return (f"time.dt = {dt:g} is {dt / own:.1f}x the step the effects' own timescales allow "
+                    f"(time.force_factor / sqrt(lambda) or / nu = {own:.3g}) {where}; set "
+                    f"time.dt <= {own:.2g} or time.dt: auto")
+        return None
 
     def advance(self):
         """One step; returns (dt taken, whether it landed on an output time).

@@ -111,6 +111,17 @@ def test_far_too_large_fixed_step_is_reported_and_stays_finite():
     assert np.isfinite(sim.state.x).all()
 
 
+def test_step_far_past_toy_gravitys_own_timescale_is_reported(tmp_path):
+    # lambda = 1e6: the oscillation period 2 pi / sqrt(lambda) = 0.006, the lecture's dt = 0.04
+    # is 160x the force_factor / sqrt(lambda) the effect allows. The Courant step does not catch
+    # it at t = 0 (the gas starts at rest and cool), so the effect's own limit must.
+    sim = build(dim=1, particles={"n": 50}, toy_gravity={"lambda": 1e6}, time={"dt": 0.04, "t_end": 0.04})
+    warning = sim.courant_warning()
+    assert warning and "own timescales" in warning and "time.dt <= 0.00025" in warning
+    lecture = build(dim=2, particles={"n": 100})   # the lecture's collapse: no warning
+    assert lecture.courant_warning() is None
+
+
 def test_long_run_energy_error_stays_bounded():
     """2D, N = 100, nu = 0, dt = 0.02, 10^4 steps (t = 200) of an oscillating star.
     Measured: max |E - E0| / |E0| = 2.1e-4, and 1.1e-4 over the second half: no secular drift."""
