@@ -47,33 +47,38 @@ class Forces:
             self.h_params = self.smoothing.params(scene, derived)
             self._overwritten += ("omega",)
         self.smoothing_report = None   # variable h: what went wrong in the last evaluation, if anything
+        self._density = self._variable_density if self.variable else self._fixed_density
 
     def __call__(self, S):
+        S, cells, geometry = self._density(S)
         t0 = perf_counter()
-        if self.variable:
-            S, cells = self._variable_density(S)
-            geometry = (cells.cell_of, cells.rows, self.sigma, self.support)
-            t0 = t1 = t2 = perf_counter()   # _variable_density timed its own search and solve
-        else:
-            cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
-            S = permute(S, cells.order, self._overwritten)
-            geometry = (cells.cell_of, cells.rows, self.h, self.wnorm, self.gnorm)
-            t1 = perf_counter()
-            self.module.density(S, *geometry[:3], self.wnorm)
-            t2 = perf_counter()
         if self.needs_eos:
             self.module.equation_of_state(S, self.eos_params)
         for n, prepare in self._prepares:
             self.params[n] = prepare(S, self.params[n])
         self.module.accelerations(S, *geometry, *self.params)
-        t3 = perf_counter()
-        for phase, seconds in (("neighbours", t1 - t0), ("density", t2 - t1), ("force", t3 - t2)):
-            self.timings[phase] += seconds
+        self.timings["force"] += perf_counter() - t0
         self.last_cells = cells
         return S, cells.order
 
+    def _timed(self, phase, started):
+        now = perf_counter()
+        self.timings[phase] += now - started
+        return now
+
+    def _fixed_density(self, S):
+        """Cells, re-ordering and rho at the scene's one h; the geometry the force loop takes."""
+        t0 = perf_counter()
+        cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
+        S = permute(S, cells.order, self._overwritten)
+        t1 = self._timed("neighbours", t0)
+        self.module.density(S, cells.cell_of, cells.rows, self.h, self.wnorm)
+        self._timed("density", t1)
+        return S, cells, (cells.cell_of, cells.rows, self.h, self.wnorm, self.gnorm)
+
     def _variable_density(self, S):
-        """h_i, rho_i, Omega_i solved together; cells grown until every h fits (up to h_max)."""
+        """h_i, rho_i, Omega_i solved together; cells grown until every h fits (up to h_max).
+        Returns the state, its cells and the geometry the force loop takes."""
         p = self.h_params
         h_search = min(p.h_max, _SEARCH_MARGIN * float(S.h.max()) if S.h.size else p.h_max)
         order = None
@@ -83,17 +88,16 @@ class Forces:
             S = permute(S, cells.order, self._overwritten)
             order = cells.order if order is None else order[cells.order]
             status = np.empty(S.m.size, dtype=np.int8)
-            t1 = perf_counter()
+            t1 = self._timed("neighbours", t0)
             self.module.density(S, cells.cell_of, cells.rows, self.sigma, self.support, p.eta, p.tolerance,
                                 p.max_iterations, p.h_min, h_search, self.smoothing.OMEGA_FLOOR, status)
-            t2 = perf_counter()
-            self.timings["neighbours"] += t1 - t0
-            self.timings["density"] += t2 - t1
+            self._timed("density", t1)
             if h_search >= p.h_max or not (status == 1).any():
                 break
             h_search = min(p.h_max, 1.25 * h_search)
         self.smoothing_report = self.smoothing.report(status, S.ids, p)
-        return S, cells._replace(order=order)
+        cells = cells._replace(order=order)
+        return S, cells, (cells.cell_of, cells.rows, self.sigma, self.support)
 
     def max_dt(self, factor):
         """The smallest step any effect's own timescale allows (inf if none has one)."""

@@ -103,8 +103,9 @@ def mode_frequency_error(run):
 
 def oscillation_period(run):
     """Period of A = sum m x.v / sum m |x|^2 (breathing, homologous) from the snapshots."""
-    slope = lambda S: float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))
-    return crossing_period(*run.series(slope))
+    from sphsim.verify import homologous_slope
+
+    return crossing_period(*run.series(homologous_slope))
 
 
 def _relative(snap):

@@ -133,6 +133,11 @@ def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
     return [row(f"1D linear mode m = {m}, N = {n}", "omega", measured, omega, wall)]
 
 
+def homologous_slope(S):
+    """A = sum m x.v / sum m |x|^2: the v = A x of a homologous (breathing) oscillation."""
+    return float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))
+
+
 def homologous(dim, n, out, a0, periods, case, knobs=None):
     """Star given v = a0 x, nu = 0: A(t) = sum m x.v / sum m |x|^2 against the H, C, A equations."""
     started = time.perf_counter()
@@ -144,8 +149,7 @@ def homologous(dim, n, out, a0, periods, case, knobs=None):
         dim, n, knobs=knobs, effects=knob_effects(["pressure", "toy_gravity"], knobs),
         perturbation={"kind": "homologous", "amplitude": a0},
         damping={"nu": 0.0}, time={"dt": "auto", "t_end": t_end}, output={"every": t_end})))
-    slope = lambda S: float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))
-    t, a = record(sim, slope)
+    t, a = record(sim, homologous_slope)
     H, C, A = analytic.homologous_solution(t, lam, 0.1, 1.0, dim, radius, a0)
     wall = time.perf_counter() - started
     rows = [row(case, "max |A - A_exact| / a0", float(np.abs(a - A).max() / a0), 0.0, wall)]
