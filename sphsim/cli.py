@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from sphsim.config import ConfigError, load_scene
+from sphsim.config import ConfigError, find_file, load_scene
 
 SNAPSHOT_GLOB = "snapshot_*.h5"
 
@@ -270,14 +270,10 @@ def _checkpoint(out, scene):
 
 def resolve_config(config):
     """CONFIG as given, or else the packaged scene of that name (`collapse`, `sod.yaml`, ...)."""
-    if Path(config).exists():
-        return config
-    name = Path(config).name if Path(config).suffix else f"{Path(config).name}.yaml"
-    shipped = Path(bundled_config(name))
-    if Path(config).parent == Path(".") and shipped.is_file():
-        return str(shipped)
-    available = ", ".join(sorted(p.stem for p in Path(bundled_config("")).glob("*.yaml")))
-    raise InputError(f"{config}: no such config file (scenes shipped with sphsim: {available})")
+    try:
+        return str(find_file(config, "configs", "config file", "scenes"))
+    except ConfigError as err:
+        raise InputError(str(err)) from None
 
 
 def _load(config, overrides, output, threads):

@@ -316,6 +316,22 @@ def apply_overrides(data, overrides):
     return data
 
 
+def find_file(name, folder, what, listing, base=Path(".")):
+    """NAME as a path (as given, or relative to `base`), or else the file of that name shipped in
+    sphsim/FOLDER (`collapse`, `sod.yaml`, ...); a ConfigError listing what ships otherwise."""
+    from importlib import resources
+
+    for candidate in (Path(name), Path(base) / name):
+        if candidate.is_file():
+            return candidate
+    shipped_dir = Path(str(resources.files("sphsim") / folder))
+    shipped = shipped_dir / (Path(name).name if Path(name).suffix else f"{Path(name).name}.yaml")
+    if Path(name).parent == Path(".") and shipped.is_file():
+        return shipped
+    known = ", ".join(sorted(p.stem for p in shipped_dir.glob("*.yaml")))
+    raise ConfigError(f"{name}: no such {what} ({listing} shipped with sphsim: {known})")
+
+
 def read_yaml(path):
     """The raw scene dict of a YAML file."""
     path = Path(path)

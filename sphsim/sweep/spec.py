@@ -11,16 +11,15 @@ import itertools
 import json
 import re
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from sphsim import quantities
 from sphsim.config import (
     ConfigError,
     apply_overrides,
+    find_file,
     flatten,
     read_yaml,
     scene_from_dict,
@@ -93,37 +92,24 @@ class Sweep:
 
 def load_sweep(path):
     """Sweep from a YAML file (or the name of one shipped in sphsim/sweeps)."""
-    path = find_file(path, "sweeps", "sweep file")
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        raise SweepError(f"{path}: not valid YAML{f' (line {mark.line + 1})' if mark else ''}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise SweepError(f"{path}: cannot read ({err.__class__.__name__})") from None
+        path = find_file(path, "sweeps", "sweep file", "sweeps")
+        data = read_yaml(path)
+    except ConfigError as err:
+        raise SweepError(str(err)) from None
     if not isinstance(data, dict):
         raise SweepError(f"{path}: expected a mapping of keys (scene, vary, record, ...)")
     return parse_sweep(data, path.parent)
-
-
-def find_file(name, shipped_folder, what, base=Path(".")):
-    """A path as given, relative to `base`, or the file of that name shipped in sphsim/FOLDER."""
-    for candidate in (Path(name), base / name):
-        if candidate.is_file():
-            return candidate
-    folder = Path(str(resources.files("sphsim") / shipped_folder))
-    shipped = folder / (name if str(name).endswith(".yaml") else f"{name}.yaml")
-    if Path(name).parent == Path(".") and shipped.is_file():
-        return shipped
-    known = ", ".join(sorted(p.stem for p in folder.glob("*.yaml")))
-    raise SweepError(f"{name}: no such {what} (shipped with sphsim: {known})")
 
 
 def parse_sweep(data, base=Path(".")):
     _known_keys("", data, TOP_KEYS)
     if "scene" not in data:
         raise SweepError("scene: missing (a scene in configs/, e.g. collapse, or a path)")
-    scene_file = find_file(_text("scene", data["scene"]), "configs", "scene file", Path(base))
+    try:
+        scene_file = find_file(_text("scene", data["scene"]), "configs", "scene file", "scenes", base)
+    except ConfigError as err:
+        raise SweepError(str(err)) from None
     kind = _scene_kind(scene_file)
     vary = data.get("vary") or []
     blocks = tuple(_block(f"vary[{i}]", b, data.get("combine", "product"))
