@@ -389,7 +389,15 @@ def load_scene(path, overrides=()):
     data = read_yaml(path)
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping of keys at the top level")
-    return scene_from_dict(apply_overrides(data, overrides))
+    return scene_with_overrides(data, overrides)
+
+
+def scene_with_overrides(data, overrides=()):
+    """Scene from a raw scene dict with --set overrides applied; `data` itself is left as it was
+    (a sweep builds every point from one base)."""
+    import copy
+
+    return scene_from_dict(apply_overrides(copy.deepcopy(data), overrides))
 
 
 def _check_names(scene):

@@ -11,7 +11,6 @@ NUMBA_NUM_THREADS: dask applies a worker's env after the spawned process has imp
 parent's __main__, and where that imports numba (a benchmark script) the pool is already
 launched at the default size; numba then refuses the changed variable at its next compile.
 """
-import copy
 import logging
 import os
 import shutil
@@ -39,14 +38,14 @@ def execute(scene_data, overrides, folder, record, threads=1):
     import numba
 
     from sphsim import quantities
-    from sphsim.config import apply_overrides, scene_from_dict
+    from sphsim.config import scene_with_overrides
     from sphsim.simulation import Simulation, check_memory
 
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     shutil.rmtree(folder, ignore_errors=True)   # what an interrupted attempt left: start clean
     started = time.perf_counter()
     try:
-        scene = scene_from_dict(apply_overrides(copy.deepcopy(scene_data), [*overrides, f"output.dir={folder}"]))
+        scene = scene_with_overrides(scene_data, [*overrides, f"output.dir={folder}"])
         check_memory(scene)
         Simulation(scene).run(folder)
         wall = time.perf_counter() - started

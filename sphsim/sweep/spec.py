@@ -5,7 +5,6 @@ checked against the scene schema before anything runs. Every problem is a one-li
 naming the key. Values travel as JSON text (JSON is YAML), so a point's overrides are exactly
 what `sphsim run SCENE --set ...` would be given.
 """
-import copy
 import hashlib
 import itertools
 import json
@@ -16,15 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from sphsim import quantities
-from sphsim.config import (
-    ConfigError,
-    apply_overrides,
-    find_file,
-    flatten,
-    read_yaml,
-    scene_from_dict,
-    suggest,
-)
+from sphsim.config import ConfigError, find_file, flatten, read_yaml, scene_with_overrides, suggest
 
 TOP_KEYS = ("scene", "set", "vary", "combine", "repeats", "seed_key", "record", "plot")
 RANGE_KEYS = ("start", "stop", "num", "log")
@@ -270,7 +261,7 @@ def _resolve(data, sets, where, count=False):
     from sphsim.scenes import scene_module
 
     try:
-        scene = scene_from_dict(apply_overrides(copy.deepcopy(data), sets))
+        scene = scene_with_overrides(data, sets)
     except ConfigError as err:
         raise SweepError(f"{where}: {err}") from None
     return (flatten(scene), scene_module(scene.scene).particle_count(scene)) if count else flatten(scene)
