@@ -1,3 +1,46 @@
-"""sphsim: Smoothed Particle Hydrodynamics for the command line (toy stars, numba cell lists)."""
+"""sphsim: Smoothed Particle Hydrodynamics for the command line (toy stars, numba cell lists).
+
+The Python API (README, "Python API"; docs/tutorial.ipynb):
+
+    import sphsim
+    scene = sphsim.load_scene("collapse", {"particles.n": 200})
+    sim = sphsim.Simulation(scene)
+    sim.run("output/collapse")            # or sim.step(), sim.advance_to(t), sim.particles()
+    snap = sphsim.read_snapshot("output/collapse/snapshot_0020.h5")
+    fig = sphsim.plot_snapshot(snap)      # a matplotlib Figure; the backend is left alone
+
+Names are loaded on first use, so `import sphsim` (and the CLI) stays quick and compiles nothing.
+"""
+import importlib
 
 __version__ = "0.1.0"
+
+_PUBLIC = {
+    "load_scene": "sphsim.scenes",
+    "derive": "sphsim.scenes",
+    "Simulation": "sphsim.simulation",
+    "read_snapshot": "sphsim.io",
+    "read_diagnostics": "sphsim.diagnostics",
+    "plot_snapshot": "sphsim.plotting",
+    "make_movie": "sphsim.movie",
+    "SphsimError": "sphsim.errors",
+    "ConfigError": "sphsim.config",
+    "SnapshotError": "sphsim.io",
+    "SimulationError": "sphsim.simulation",
+    "RunInterrupted": "sphsim.simulation",
+    "OutputError": "sphsim.output",
+    "ResumeError": "sphsim.output",
+}
+__all__ = sorted(_PUBLIC)
+
+
+def __getattr__(name):
+    if name in _PUBLIC:
+        value = getattr(importlib.import_module(_PUBLIC[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'sphsim' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_PUBLIC))

@@ -56,6 +56,11 @@ def profile_l1_error(r, rho, lam, k, n, radius, r_max_fraction=0.8):
 
 # -- oscillations (Monaghan & Price 2004; physics.md section 1) ---------------------------------
 
+def adiabatic_index(gamma, n):
+    """gamma of a scene's eos.gamma: the number given, or for 'auto' the polytrope's 1 + 1/n."""
+    return 1.0 + 1.0 / n if gamma == "auto" else gamma
+
+
 def mode_frequency(lam, gamma, m):
     """omega of 1D linear mode m: omega_m^2 = lambda [1 + m + (gamma - 1) m (m + 1)/2].
 

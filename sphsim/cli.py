@@ -9,9 +9,7 @@ from pathlib import Path
 
 import click
 
-from sphsim.config import ConfigError, find_file, load_scene
-
-SNAPSHOT_GLOB = "snapshot_*.h5"
+from sphsim.config import ConfigError
 
 
 class OneLineError(click.ClickException):
@@ -86,7 +84,7 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
                  "time.t_end": t_end}
     sets = [f"{key}={value!r}" for key, value in shortcuts.items() if value is not None]
     if relaxed_from is not None:
-        from sphsim.scenes.collision import RELAXED_FILES
+        from sphsim.output import RELAXED_FILES
 
         folder = Path(relaxed_from)
         for n, name in enumerate(RELAXED_FILES, start=1):
@@ -104,9 +102,9 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
 @click.option("--variable-h", is_flag=True, help="Every case with variable smoothing lengths (effect variable_h).")
 def verify(quick, output, only, variable_h):
     """Run every verification case against its exact solution: one table, a figure per case."""
-    import csv
+    from sphsim.verify import cases, format_table, run_all, write_table
 
-    from sphsim.verify import cases, format_table, run_all
+    _agg()
 
     known = [name for name, _ in cases(quick)]
     for name in only:
@@ -114,11 +112,7 @@ def verify(quick, output, only, variable_h):
             raise InputError(f"--case: unknown case {name!r} (known: {', '.join(known)})")
     rows = run_all(output, quick=quick, only=set(only) or None, knobs={"variable_h": variable_h})
     click.echo(format_table(rows))
-    table = Path(output) / "verify.csv"
-    with open(table, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
+    table = write_table(rows, Path(output) / "verify.csv")
     click.echo(f"\ntable: {table}\nfigures: {Path(output)}/*.png")
 
 
@@ -147,6 +141,8 @@ def sweep(sweep_file, scheduler, workers, output, threads, retry_failed, plot_di
     try:
         if plot_dir is not None:
             from sphsim.sweep.plot import plot_sweep
+
+            _agg()
 
             for path in plot_sweep(plot_dir):
                 click.echo(f"figure: {path}")
@@ -177,6 +173,7 @@ def _movie(directory, output=None, fps=12):
 
     if not snapshot_files(directory):
         raise InputError(f"{directory}: no snapshot_*.h5 files to make a movie of")
+    _agg()
     try:
         return make_movie(directory, output, fps)
     except (SnapshotError, MovieError) as err:
@@ -245,44 +242,28 @@ def _stop_on_signals():
 
 def _checkpoint(out, scene):
     """The snapshot (or restart file) to resume the run in `out` from; None if it is complete."""
-    from sphsim.io import SnapshotError, read_snapshot
-    from sphsim.simulation import RESTART_FILE, resolved_parameters
+    from sphsim.io import SnapshotError
+    from sphsim.output import ResumeError, checkpoint
+    from sphsim.simulation import check_resumable
 
-    snaps = sorted(out.glob(SNAPSHOT_GLOB)) if out.is_dir() else []
-    if not snaps:
-        raise InputError(f"--resume: {out} holds no run (no {SNAPSHOT_GLOB})")
-    candidates = [snaps[-1]] + ([out / RESTART_FILE] if (out / RESTART_FILE).is_file() else [])
     try:
-        snap = max((read_snapshot(p) for p in candidates), key=lambda s: s.step)
-    except SnapshotError as err:
+        snap = checkpoint(out)
+        check_resumable(scene, snap, out)
+    except (ResumeError, SnapshotError) as err:
         raise InputError(f"--resume: {err}") from None
-    if not {"segment", "segment_start", "steps_in_segment", "next_snapshot"} <= set(snap.schedule):
-        raise InputError(f"--resume: {candidates[0]} has no run schedule (not written by sphsim run)")
-    ours = resolved_parameters(scene)
-    for key in sorted(set(ours) | set(snap.parameters)):
-        if key != "output.dir" and ours.get(key) != snap.parameters.get(key):
-            raise InputError(f"--resume: {key} is {ours.get(key)!r} here but "
-                             f"{snap.parameters.get(key)!r} in the run in {out}")
     if snap.time >= scene.time.t_end * (1 - 1e-12):
         return None
     return snap
 
 
-def resolve_config(config):
-    """CONFIG as given, or else the packaged scene of that name (`collapse`, `sod.yaml`, ...)."""
-    try:
-        return str(find_file(config, "configs", "config file", "scenes"))
-    except ConfigError as err:
-        raise InputError(str(err)) from None
-
-
 def _load(config, overrides, output, threads):
     """The validated scene (with --output and --threads applied), before anything is written."""
-    config = resolve_config(config)
+    from sphsim.scenes import load_scene
+
     if output is not None:
         overrides = tuple(overrides) + (f"output.dir={output}",)
     try:
-        scene = load_scene(config, overrides)
+        scene = load_scene(config, list(overrides))
     except ConfigError as err:
         raise InputError(str(err)) from None
     if threads is not None:
@@ -313,37 +294,27 @@ def _simulation(scene, start=None):
 
 
 def _check_output_dir(out, overwrite):
-    if out.exists() and not out.is_dir():
-        raise InputError(f"output.dir: {out} exists and is not a folder")
-    old = sorted(out.glob(SNAPSHOT_GLOB)) if out.is_dir() else []
-    if old and not overwrite:
-        raise InputError(f"output.dir: {out} already holds a run ({len(old)} snapshots); "
-                         "pass --resume to continue it, --overwrite to replace it, or another --output")
+    from sphsim.output import OutputError, prepare
+
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".sphsim-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as err:
-        raise InputError(f"output.dir: cannot write to {out} ({err.strerror})") from None
-    stale = [out / name for name in ("diagnostics.csv", "final.png", "movie.gif", "movie.mp4",
-                                      "relaxed_star1.h5", "relaxed_star2.h5", "restart.h5")]
-    stale += list(out.glob("failed_step_*.h5")) if out.is_dir() else []
-    for path in old + stale:
-        path.unlink(missing_ok=True)
+        prepare(out, overwrite)
+    except OutputError as err:
+        raise InputError(str(err)) from None
 
 
 def _run_with_progress(sim, out, stop=None):
-    """Run with a progress bar on a terminal: simulated time and steps/s."""
+    """Run with a progress bar on a terminal: simulated time and steps/s. A resumed run's bar
+    counts what is left, so its ETA is measured on this run's steps alone."""
     warn = lambda message: click.echo(f"\nWarning: {message}", err=True)
     if not sys.stderr.isatty():
-        return sim.run(out, warn=warn, stop=stop)
-    started, t_end, shown = time.perf_counter(), sim.scene.time.t_end, [0]
+        return sim.run(out, overwrite=True, warn=warn, stop=stop)
+    started, t_end, first = time.perf_counter(), sim.scene.time.t_end, (int(sim.step), sim.time)
+    shown = [int(1000 * first[1] / t_end)]
 
     def show(s):
         if s is None:
             return ""
-        rate = s.step / max(time.perf_counter() - started, 1e-9)
+        rate = (s.step - first[0]) / max(time.perf_counter() - started, 1e-9)
         return f"t = {s.time:8.3f} / {t_end:g}   {rate:7.0f} steps/s"
 
     def on_step(s):
@@ -351,29 +322,40 @@ def _run_with_progress(sim, out, stop=None):
         bar.update(done - shown[0], s)
         shown[0] = done
 
-    with click.progressbar(length=1000, label="running", item_show_func=show, show_eta=True,
+    label = "running" if first[0] == 0 else f"resuming at {shown[0] / 10:.0f}%"
+    with click.progressbar(length=1000 - shown[0], label=label, item_show_func=show, show_eta=True,
                            file=sys.stderr) as bar:
-        return sim.run(out, on_step=on_step, warn=warn, stop=stop)
+        return sim.run(out, overwrite=True, on_step=on_step, warn=warn, stop=stop)
 
 
 def _report(sim, out, summary, no_plot):
     from sphsim import io
 
     snaps = summary["snapshots"]
+    resumed = "" if summary.get("resumed_at") is None else f", resumed at step {summary['resumed_at']}"
     click.echo(f"{summary['steps']} steps in {summary['wall']:.2f} s "
                f"({summary['steps'] / max(summary['wall'], 1e-9):.0f} steps/s), "
-               f"N = {sim.state.m.size}, {sim.scene.dim}D")
+               f"N = {sim.state.m.size}, {sim.scene.dim}D{resumed}")
     click.echo(f"snapshots:   {len(snaps)} files, {snaps[0]} ... {snaps[-1].name}")
     click.echo(f"diagnostics: {summary['diagnostics']}")
     if not no_plot:
+        from sphsim.output import FINAL_FIGURE
         from sphsim.plotting import draw_snapshot, summary_line
 
+        _agg()
         final = io.read_snapshot(snaps[-1])
-        figure = draw_snapshot(final, out / "final.png")
+        figure = draw_snapshot(final, out / FINAL_FIGURE)
         click.echo(f"figure:      {figure}")
         line = summary_line(final)
         if line:
             click.echo(line)
+
+
+def _agg():
+    """The CLI draws to files only: a non-interactive backend, chosen here, never by the library."""
+    import matplotlib
+
+    matplotlib.use("Agg")
 
 
 def _read(snapshot):
@@ -392,6 +374,7 @@ def plot(snapshot, output):
     """Draw the particles/profile figure of SNAPSHOT.h5."""
     from sphsim.plotting import draw_snapshot
 
+    _agg()
     snap = _read(snapshot)
     path = Path(output) if output else Path(snapshot).with_suffix(".png")
     click.echo(f"figure: {draw_snapshot(snap, path)}")

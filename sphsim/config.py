@@ -11,10 +11,12 @@ from pathlib import Path
 
 import yaml
 
+from sphsim.errors import SphsimError
+
 AUTO = "auto"
 
 
-class ConfigError(ValueError):
+class ConfigError(SphsimError, ValueError):
     """A scene that cannot run; the message names the dotted key."""
 
 

@@ -10,11 +10,15 @@
 A snapshot is written to a temporary name and renamed, so a reader never sees half a file.
 """
 import os
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import h5py
 import numpy as np
+
+from sphsim.errors import SphsimError
 
 FIELDS = {   # dataset name -> (Particles attribute, is a vector)
     "Coordinates": ("x", True),
@@ -36,22 +40,56 @@ RESTART_FIELDS = {
 }
 
 
-class SnapshotError(ValueError):
+class SnapshotError(SphsimError, ValueError):
     """A snapshot file that cannot be read; the message names the file and what is wrong."""
 
 
-@dataclass(frozen=True)
-class Snapshot:
+def datasets(data):
+    """{dataset name: array} of a state given by Particles attribute ({"x": (3, N), ...}): the
+    snapshot's layout (vectors N x 3), rows sorted by ParticleIDs, every array a copy.
+
+    The engine keeps particles in cell order, which changes as they move; ID order is the one
+    a user can follow a particle in from one time to the next."""
+    order = np.argsort(data["ids"], kind="stable")
+    names = {**{name: attr for name, (attr, _) in FIELDS.items()}, **RESTART_FIELDS}
+    return {name: (data[attr].T if data[attr].ndim == 2 else data[attr])[order].copy()
+            for name, attr in names.items() if attr in data}
+
+
+@dataclass(frozen=True, eq=False)
+class Snapshot(Mapping):
+    """One snapshot: a mapping {dataset name: array} (Coordinates, Velocities, Density, ...,
+    rows in ParticleIDs order, N x 3 for vectors) with .time, .step, .dim, .parameters (the
+    resolved scene) and .header (the /Header attributes). `.data` holds the same arrays by
+    Particles attribute in stored order ((3, N) vectors), which a resumed run must keep."""
     time: float
     step: int
     dim: int
     data: dict        # Particles attribute name -> array ((3, N) for vectors)
     parameters: dict  # dotted key -> value
     schedule: dict    # sphsim_* header attributes: where the run stood in its output schedule
+    header: dict = field(default_factory=dict)   # every /Header attribute
 
     @property
     def n(self):
         return self.data["m"].shape[0]
+
+    @cached_property
+    def _datasets(self):
+        return datasets(self.data)
+
+    def __getitem__(self, name):
+        return self._datasets[name]
+
+    def __iter__(self):
+        return iter(self._datasets)
+
+    def __len__(self):
+        return len(self._datasets)
+
+    def __repr__(self):
+        return (f"Snapshot(t = {self.time:.6g}, step {self.step}, N = {self.n}, {self.dim}D, "
+                f"datasets: {', '.join(self._datasets)})")
 
 
 def snapshot_path(directory, index):
@@ -167,4 +205,5 @@ def _read(f, path):
     params = {k: _from_attr(v) for k, v in f["Parameters"].attrs.items()} if "Parameters" in f else {}
     schedule = {k[len("sphsim_"):]: _from_attr(v) for k, v in header.items() if k.startswith("sphsim_")}
     return Snapshot(time=float(header["Time"]), step=int(header.get("Step", 0)),
-                    dim=int(header["Dimension"]), data=data, parameters=params, schedule=schedule)
+                    dim=int(header["Dimension"]), data=data, parameters=params, schedule=schedule,
+                    header={k: _from_attr(v) for k, v in header.items()})

@@ -7,22 +7,17 @@ import os
 import shutil
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib import animation
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import animation  # noqa: E402
-
-from sphsim.io import read_snapshot  # noqa: E402
+from sphsim._figure import subplots
+from sphsim.errors import SphsimError
+from sphsim.io import read_snapshot
+from sphsim.output import MOVIE_FILES, snapshot_files  # noqa: F401 (snapshot_files re-exported)
 
 
-class MovieError(ValueError):
+class MovieError(SphsimError, ValueError):
     """A movie that cannot be written as asked."""
-
-
-def snapshot_files(directory):
-    return sorted(Path(directory).glob("snapshot_*.h5"))
 
 
 def _frames(paths, max_frames):
@@ -48,7 +43,8 @@ def _xy(snap):
 def make_movie(directory, output=None, fps=12, max_frames=100):
     """Write the movie of the snapshots in `directory`; returns its path."""
     snaps = _frames(snapshot_files(directory), max_frames)
-    path = Path(output) if output else Path(directory) / ("movie.mp4" if shutil.which("ffmpeg") else "movie.gif")
+    gif, mp4 = MOVIE_FILES
+    path = Path(output) if output else Path(directory) / (mp4 if shutil.which("ffmpeg") else gif)
     if path.suffix == ".gif":
         writer_cls = animation.PillowWriter
     elif shutil.which("ffmpeg"):
@@ -58,7 +54,7 @@ def make_movie(directory, output=None, fps=12, max_frames=100):
                          "install it or ask for a .gif")
     coords = [_xy(s) for s in snaps]
     rho = np.concatenate([s.data["rho"] for s in snaps])
-    fig, ax = plt.subplots(figsize=(6, 5.4), constrained_layout=True)
+    fig, ax = subplots(figsize=(6, 5.4), constrained_layout=True)
     ax.set_xlim(*_limits(np.concatenate([c[0] for c in coords])))
     ax.set_ylim(*_limits(np.concatenate([c[1] for c in coords])))
     if snaps[0].dim > 1:
@@ -80,6 +76,5 @@ def make_movie(directory, output=None, fps=12, max_frames=100):
                 writer.grab_frame()
         os.replace(tmp, path)
     finally:
-        plt.close(fig)
         tmp.unlink(missing_ok=True)
     return path

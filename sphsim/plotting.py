@@ -1,87 +1,40 @@
 """The end-of-run figure: particles coloured by density beside the radial profile vs the exact star.
 
-Imported only by the commands that draw, so a run without a figure never loads matplotlib.
+plot_snapshot returns a matplotlib Figure made without pyplot, so the library never touches
+the backend (a notebook's inline figures keep working); draw_snapshot saves it as PNG.
+Imported only by the code that draws, so a run without a figure never loads matplotlib.
+The numbers the figures show (errors against exact solutions) are in sphsim.measures.
 """
-import os
-from pathlib import Path
+import numpy as np
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from sphsim.analytic import profile_l1_error, sod_solution, toy_star_density  # noqa: E402
+from sphsim._figure import save, subplots
+from sphsim.analytic import sod_solution, toy_star_density
+from sphsim.measures import (SHOCK_TUBE_WINDOW, exact_star, profile_error,  # noqa: F401 (re-exported)
+                             shock_tube_errors, sod_state, summary_line)
 
 
-def exact_star(parameters):
-    """(lambda, k, n, R) of the exact star a snapshot's parameters describe, or None."""
-    keys = ("exact.lambda", "exact.k", "exact.n", "exact.radius")
-    if not all(isinstance(parameters.get(k), (int, float)) for k in keys):
-        return None
-    return tuple(float(parameters[k]) for k in keys)
+def plot_snapshot(snapshot):
+    """The figure of `snapshot` (a path or a sphsim.io.Snapshot) as a matplotlib Figure: a star's
+    particles and radial profile against the exact star, or a shock tube against the exact
+    Riemann solution."""
+    if not hasattr(snapshot, "parameters"):
+        from sphsim.io import read_snapshot
 
-
-def profile_error(snapshot):
-    """Relative L1 density error (r < 0.8 R) of a snapshot against its exact star, or None."""
-    star = exact_star(snapshot.parameters)
-    if star is None:
-        return None
-    r = np.sqrt(np.sum(snapshot.data["x"] ** 2, axis=0))
-    return profile_l1_error(r, snapshot.data["rho"], *star)
-
-
-SHOCK_TUBE_WINDOW = 0.5   # compared with the exact solution on |x| < 0.5, away from the free ends
-
-
-def shock_tube_errors(snapshot):
-    """Relative L1 errors sum|q - q_exact| / sum|q_exact| of density, velocity, pressure and
-    internal energy on |x| < 0.5 against the exact Riemann solution."""
-    x, d = snapshot.data["x"][0], snapshot.data
-    inside = np.abs(x) < SHOCK_TUBE_WINDOW
-    exact = sod_solution(x[inside], snapshot.time, **_sod_state(snapshot.parameters))
-    sph = (d["rho"][inside], d["v"][0][inside], d["P"][inside], d["u"][inside])
-    return {name: float(np.abs(a - b).sum() / np.abs(b).sum())
-            for name, a, b in zip(("density", "velocity", "pressure", "internal energy"), sph, exact)}
-
-
-def _sod_state(p):
-    return dict(rho_l=p["shock_tube.rho_left"], p_l=p["shock_tube.p_left"], rho_r=p["shock_tube.rho_right"],
-                p_r=p["shock_tube.p_right"], gamma=p["eos.gamma"] if p["eos.gamma"] != "auto" else 1 + 1 / p["eos.n"])
-
-
-def summary_line(snapshot):
-    """One line comparing a snapshot with its exact solution, or None."""
+        snapshot = read_snapshot(snapshot)
     if snapshot.parameters.get("scene") == "shock_tube":
-        if snapshot.time <= 0:
-            return None
-        errors = shock_tube_errors(snapshot)
-        return "shock tube vs exact Riemann solution, relative L1 (|x| < 0.5): " + \
-            ", ".join(f"{k} {v:.2%}" for k, v in errors.items())
-    error = profile_error(snapshot)
-    if error is None or not np.isfinite(error):
-        return None
-    return f"density profile vs exact toy star: relative L1 error {error:.3%} (r < 0.8 R)"
+        return _shock_tube_figure(snapshot)
+    return _star_figure(snapshot)
 
 
 def draw_snapshot(snapshot, path):
-    """Save the figure of `snapshot` to `path` (PNG, written atomically)."""
-    if snapshot.parameters.get("scene") == "shock_tube":
-        fig = _shock_tube_figure(snapshot)
-    else:
-        fig = _star_figure(snapshot)
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
-    return path
+    """Save the figure of `snapshot` to `path` (PNG, written atomically); returns the path."""
+    return save(plot_snapshot(snapshot), path, dpi=110)
 
 
 def _star_figure(snapshot):
     """Particles coloured by density beside the radial profile against the exact star."""
     x, rho, dim = snapshot.data["x"], snapshot.data["rho"], snapshot.dim
-    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
+    fig, (left, right) = subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
     _particles_panel(left, x, rho, dim)
     _profile_panel(right, x, rho, snapshot)
     kernel = snapshot.parameters.get("kernel.kind", "?")
@@ -92,9 +45,9 @@ def _star_figure(snapshot):
 def _shock_tube_figure(snapshot):
     """Density, velocity, pressure and internal energy against the exact Riemann solution."""
     x, d = snapshot.data["x"][0], snapshot.data
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
+    fig, axes = subplots(2, 2, figsize=(10, 7), constrained_layout=True)
     xx = np.linspace(-SHOCK_TUBE_WINDOW, SHOCK_TUBE_WINDOW, 2001)
-    exact = sod_solution(xx, snapshot.time, **_sod_state(snapshot.parameters)) if snapshot.time > 0 else None
+    exact = sod_solution(xx, snapshot.time, **sod_state(snapshot.parameters)) if snapshot.time > 0 else None
     errors = shock_tube_errors(snapshot) if snapshot.time > 0 else {}
     sph = (d["rho"], d["v"][0], d["P"], d["u"])
     for n, (ax, name) in enumerate(zip(axes.flat, ("density", "velocity", "pressure", "internal energy"))):
@@ -126,7 +79,7 @@ def _particles_panel(ax, x, rho, dim):
         ax.set_xlabel("x")
         ax.set_ylabel("y")
     ax.set_title("particles" + (" (projected along z)" if dim == 3 else ""))
-    plt.colorbar(points, ax=ax, label="density")
+    ax.figure.colorbar(points, ax=ax, label="density")
 
 
 def _profile_panel(ax, x, rho, snapshot):

@@ -15,7 +15,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from sphsim import analytic
-from sphsim.simulation import DIAGNOSTICS
+from sphsim.diagnostics import DIAGNOSTICS
+from sphsim.measures import centre_of_mass, crossing_period
 
 # Collisions: toy gravity is a harmonic well that binds everything, so "ejected" has to be a
 # distance: EJECT_RADIUS exact merged-star radii (1.5 R clears the SPH surface), which ejected
@@ -68,23 +69,9 @@ def _mode(run):
     p = run.final.parameters
     if p.get("perturbation.kind") != "mode":
         raise QuantityError("mode_frequency: the run has no perturbation.kind: mode")
-    gamma = 1.0 + 1.0 / p["eos.n"] if p["eos.gamma"] == "auto" else p["eos.gamma"]
+    gamma = analytic.adiabatic_index(p["eos.gamma"], p["eos.n"])
     m = int(p["perturbation.mode"])
     return m, analytic.mode_frequency(p["toy_gravity.lambda"], gamma, m), p["exact.radius"]
-
-
-def crossing_period(t, a):
-    """Period of an oscillation from the mean spacing of its zero crossings (two per period),
-    each crossing the root of a cubic through the four samples around it. Snapshots sample
-    coarsely: at output.every = 0.2 on the 1D m = 2 mode the linear interpolation of
-    verify.zero_crossing_period is off by 2.5e-4, the cubic by < 1e-5 (against every step)."""
-    crossings = []
-    for i in np.flatnonzero(np.sign(a[:-1]) * np.sign(a[1:]) < 0):
-        lo, hi = max(i - 1, 0), min(i + 3, t.size)
-        fit = np.polynomial.Polynomial.fit(t[lo:hi], a[lo:hi], hi - lo - 1)
-        roots = [r.real for r in fit.roots() if abs(r.imag) < 1e-12 and t[i] <= r.real <= t[i + 1]]
-        crossings.append(roots[0] if roots else t[i] - a[i] * (t[i + 1] - t[i]) / (a[i + 1] - a[i]))
-    return 2.0 * float(np.mean(np.diff(crossings))) if len(crossings) >= 3 else math.nan
 
 
 def mode_frequency(run):
@@ -112,8 +99,8 @@ def _relative(snap):
     """(x - X, v - V, lambda, exact merged radius): a collision's state about its centre of mass."""
     d, p = snap.data, snap.parameters
     m = d["m"]
-    dx = d["x"] - ((m * d["x"]).sum(axis=1) / m.sum())[:, None]
-    dv = d["v"] - ((m * d["v"]).sum(axis=1) / m.sum())[:, None]
+    dx = d["x"] - centre_of_mass(m, d["x"])[:, None]
+    dv = d["v"] - centre_of_mass(m, d["v"])[:, None]
     return dx, dv, p["toy_gravity.lambda"], p["exact.radius"]
 
 
@@ -150,7 +137,7 @@ def remnant_radius(run):
     snap = run.final
     keep = _remnant(snap)
     m, x = snap.data["m"][keep], snap.data["x"][:, keep]
-    r = np.sqrt(((x - ((m * x).sum(axis=1) / m.sum())[:, None]) ** 2).sum(axis=0))
+    r = np.sqrt(((x - centre_of_mass(m, x)[:, None]) ** 2).sum(axis=0))
     order = np.argsort(r)
     enclosed = np.cumsum(m[order])
     return float(r[order][np.searchsorted(enclosed, REMNANT_MASS_FRACTION * enclosed[-1])])
@@ -158,14 +145,14 @@ def remnant_radius(run):
 
 def _sod(name):
     def error(run):
-        from sphsim.plotting import shock_tube_errors
+        from sphsim.measures import shock_tube_errors
 
         return shock_tube_errors(run.final)[name]
     return error
 
 
 def _profile_error(run):
-    from sphsim.plotting import profile_error
+    from sphsim.measures import profile_error
 
     return profile_error(run.final)
 

@@ -1,41 +1,41 @@
-"""Simulation: a scene's particles and forces, the run loop, snapshots and diagnostics."""
-import csv
+"""Simulation: a scene's particles and forces, and the run loop.
+
+The output folder (file names, schedule, writer, resume point) is sphsim.output; the
+diagnostics time series is sphsim.diagnostics. Their names are re-exported here.
+"""
 import math
 import os
 import time as clock
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from sphsim import io
+from sphsim import io, output
 from sphsim.config import AUTO, flatten, foreign_sections
+from sphsim.diagnostics import DIAGNOSTICS, diagnostics  # noqa: F401 (re-exported)
+from sphsim.errors import SphsimError
 from sphsim.forces import Forces
 from sphsim.integrators import courant_dt, force_dt, leapfrog_step
 from sphsim.neighbours.cell_list import CellListError
+from sphsim.output import RESTART_FILE, OutputSchedule, RunWriter  # noqa: F401 (re-exported)
 from sphsim.particles import Particles
 from sphsim.scenes import scene_module
-
-DIAGNOSTICS = ["step", "time", "dt", "kinetic_energy", "internal_energy", "potential_energy",
-               "total_energy", "momentum_x", "momentum_y", "momentum_z", "angular_momentum_z",
-               "max_speed", "min_density", "max_density"]
 
 # Warn past 5x the Courant step: measured on damped collapses, 4.4x still converged, 9x did not.
 COURANT_WARN_FACTOR = 5.0
 
 
-class SimulationError(RuntimeError):
+class SimulationError(SphsimError, RuntimeError):
     """A run that cannot go on (a non-finite value); the message says where and when."""
 
 
-class RunInterrupted(RuntimeError):
+class RunInterrupted(SphsimError, RuntimeError):
     """The run was asked to stop (a signal); its state is in `path`."""
 
     def __init__(self, path, step, time):
         super().__init__(f"interrupted at step {step}, t = {time:.6g}; state saved in {path}")
         self.path, self.step, self.time = path, step, time
-
-
-RESTART_FILE = "restart.h5"
 
 
 # Measured peak RSS per particle at N = 1e6 was 350 (2D) to 380 (3D) bytes; with margin:
@@ -76,21 +76,6 @@ def state_from_snapshot(snap):
                      h=d["h"].copy(), omega=np.ones(rho.size), ids=d["ids"].astype(np.int64))
 
 
-def diagnostics(S, forces):
-    """Conserved quantities and extremes of the state, by the names in DIAGNOSTICS."""
-    speed2 = np.sum(S.v * S.v, axis=0)
-    kinetic = 0.5 * float(np.sum(S.m * speed2))
-    internal = float(np.sum(S.m * S.u))
-    potential = forces.potential_energy(S)
-    momentum = (S.m * S.v).sum(axis=1)
-    return dict(kinetic_energy=kinetic, internal_energy=internal, potential_energy=potential,
-                total_energy=kinetic + internal + potential,
-                momentum_x=momentum[0], momentum_y=momentum[1], momentum_z=momentum[2],
-                angular_momentum_z=float(np.sum(S.m * (S.x[0] * S.v[1] - S.x[1] * S.v[0]))),
-                max_speed=math.sqrt(float(speed2.max())),
-                min_density=float(S.rho.min()), max_density=float(S.rho.max()))
-
-
 def check_finite(S, step, t):
     """Raise SimulationError naming step, time, quantity and particle at the first NaN/Inf."""
     for name, arr in (("position", S.x), ("velocity", S.v), ("density", S.rho),
@@ -100,27 +85,6 @@ def check_finite(S, step, t):
             index = np.argwhere(bad)[0][-1]
             raise SimulationError(f"non-finite {name} at step {step}, t = {t:.6g}, "
                                   f"particle ID {S.ids[index]}")
-
-
-class OutputSchedule:
-    """Snapshot times after t = 0: every, 2 every, ... and t_end, computed on demand.
-
-    No list is built: a scene may ask for t_end = 1e9. An output closer to t_end than
-    round-off is merged with it.
-    """
-
-    def __init__(self, t_end, every):
-        self.t_end, self.every = t_end, every
-        self.interior = max(0, math.ceil(t_end * (1 - 1e-12) / every) - 1)
-        self.count = self.interior + 1
-
-    def time(self, k):
-        return (k + 1) * self.every if k < self.interior else self.t_end
-
-    def steps(self, dt):
-        """Steps of size dt it takes, each interval's last one shortened."""
-        per = lambda length: max(1, math.ceil(length / dt - 1e-9))
-        return self.interior * per(self.every) + per(self.t_end - self.interior * self.every)
 
 
 def resolved_parameters(scene, derived=None):
@@ -139,8 +103,33 @@ def resolved_parameters(scene, derived=None):
     return params
 
 
+def check_resumable(scene, snap, folder):
+    """Refuse to continue the run in `folder` (whose checkpoint is `snap`) with another scene:
+    a ResumeError naming the first key that differs."""
+    ours = resolved_parameters(scene)
+    for key in sorted(set(ours) | set(snap.parameters)):
+        if key != "output.dir" and ours.get(key) != snap.parameters.get(key):
+            raise output.ResumeError(f"{key} is {ours.get(key)!r} here but "
+                                     f"{snap.parameters.get(key)!r} in the run in {folder}")
+
+
+class StepCount(int):
+    """Simulation.step: the number of steps taken, and called, one more step."""
+
+    def __new__(cls, value, simulation):
+        count = super().__new__(cls, value)
+        count._simulation = simulation
+        return count
+
+    def __call__(self):
+        """Take one step; returns the time reached."""
+        self._simulation.advance()
+        return self._simulation.time
+
+
 class Simulation:
-    """A scene ready to run: build with Simulation(scene), then run(output_dir) or advance()."""
+    """A scene ready to run: Simulation(scene), then .run(folder), or .step(), .advance_to(t)
+    and .particles() to look at the state in between; Simulation.resume(folder) continues a run."""
 
     def __init__(self, scene, start=None):
         """The scene's initial state, or with `start` (a Snapshot written by a run of this scene)
@@ -151,7 +140,7 @@ class Simulation:
         self.forces = Forces(scene, self.derived)
         self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
         self.resumed_from, self.extra_outputs = start, {}
-        self.last_snapshot_time = None
+        self.last_snapshot_time, self.folder = None, None
         if start is not None:
             self._resume(start)
             return
@@ -174,6 +163,44 @@ class Simulation:
         self._steps_in_segment = int(sched["steps_in_segment"])
         self.next_snapshot = int(sched["next_snapshot"])
         self.last_snapshot_time = snap.time
+
+    @classmethod
+    def resume(cls, folder, scene=None):
+        """The run in `folder` where its last complete snapshot (or restart.h5) left it: run()
+        then continues it in place, bitwise as if it had never stopped. `scene` defaults to
+        the one stored in the snapshot; given, it must be the same (ResumeError naming the key
+        otherwise). A complete run comes back with .finished True."""
+        from sphsim.scenes import scene_from_parameters
+
+        snap = output.checkpoint(folder)
+        scene = scene_from_parameters(snap.parameters) if scene is None else scene
+        scene = replace(scene, output=replace(scene.output, dir=str(folder)))
+        check_resumable(scene, snap, folder)
+        sim = cls(scene, start=snap)
+        sim.folder = Path(folder)
+        return sim
+
+    @property
+    def step(self):
+        """Steps taken so far (an int); sim.step() takes one more."""
+        return StepCount(self._step, self)
+
+    @step.setter
+    def step(self, value):
+        self._step = int(value)
+
+    def advance_to(self, t):
+        """Step until time t (a step that would pass it is shortened to land on it) or t_end;
+        returns the time reached."""
+        t = min(t, self.scene.time.t_end)
+        while not self.finished and self.time < t:
+            self.advance(until=t)
+        return self.time
+
+    def particles(self):
+        """{dataset name: array} of the state now, as a snapshot stores it (Coordinates N x 3,
+        Velocities, Density, ..., ParticleIDs), rows in ParticleIDs order; copies."""
+        return io.datasets(self.state._asdict())
 
     def schedule(self):
         """Where the run stands in its output schedule (stored in snapshots for --resume)."""
@@ -225,12 +252,13 @@ class Simulation:
                     f"time.dt <= {own:.2g} or time.dt: auto")
         return None
 
-    def advance(self):
+    def advance(self, until=None):
         """One step; returns (dt taken, whether it landed on an output time).
 
         A step that would pass the next output time is shortened to land on it, so snapshots
         are exactly at multiples of output.every and the last at t_end. Fixed-dt times are
-        counted from the last output time, so they do not accumulate round-off.
+        counted from the last output time, so they do not accumulate round-off. A step that
+        would pass `until` lands on it, and the fixed-dt steps after it keep their times.
         """
         if self.finished:
             raise SimulationError(f"the run already reached t_end = {self.scene.time.t_end:g}")
@@ -243,6 +271,9 @@ class Simulation:
         lands = t_next >= t_out - 1e-9 * dt
         if lands:
             t_next = t_out
+        cut = until is not None and until < t_next - 1e-9 * dt
+        if cut:
+            t_next, lands = until, False
         step_dt = t_next - self.time
         courant_number = step_dt / limit * self.scene.time.cfl if limit > 0 else math.inf
         try:
@@ -255,7 +286,7 @@ class Simulation:
         self.time = t_next
         if lands:
             self._segment, self._segment_start, self._steps_in_segment = self._segment + 1, t_out, 0
-        else:
+        elif not cut:
             self._steps_in_segment += 1
         try:
             check_finite(self.state, self.step, self.time)
@@ -275,51 +306,65 @@ class Simulation:
             self.advance()
         return self.state
 
-    def run(self, output_dir, on_step=None, warn=None, stop=None):
-        """Run to t_end writing snapshots and diagnostics.csv into output_dir; returns a summary.
+    def run(self, output_dir=None, overwrite=False, on_step=None, warn=None, stop=None):
+        """Run to t_end writing snapshots and diagnostics.csv into output_dir (default: the
+        folder it was resumed from, else the scene's output.dir); returns a summary dict:
+        steps (taken by this call), wall (s), snapshots (every snapshot of the run, in order),
+        diagnostics (the CSV path), resumed_at (the step it continued from, or None).
 
+        A folder that already holds a run is refused (OutputError) unless `overwrite`; a run
+        resumed from a snapshot continues the run in its folder where that snapshot left it.
         warn(message) is called once if a fixed time step breaks the Courant condition, and once
         if variable smoothing lengths fail to settle (h at a bound, or no convergence).
         stop() is asked after every step; when it says True the state goes to restart.h5 and
         RunInterrupted is raised. A non-finite state is saved as failed_step_NNNNNN.h5 beside the
-        snapshots before SimulationError propagates. A run built from a snapshot continues the
-        run in output_dir where that snapshot left it.
+        snapshots before SimulationError propagates.
         """
-        out = Path(output_dir)
-        out.mkdir(parents=True, exist_ok=True)
         resuming = self.resumed_from is not None
+        out = Path(output_dir if output_dir is not None else self.folder or self.scene.output.dir)
+        if resuming:
+            out.mkdir(parents=True, exist_ok=True)
+        else:
+            output.prepare(out, overwrite)
         for name, (S, params) in self.extra_outputs.items():
             io.write_snapshot(out / name, S, params["time.t_end"], 0, self.scene.dim, params)
+        first_step = int(self.step)
         writer = RunWriter(out, self.parameters(), self.scene.dim,
-                           resume_step=self.step if resuming else None)
-        started, warned, warned_h = clock.perf_counter(), warn is None, warn is None
+                           resume_step=first_step if resuming else None)
+        started = clock.perf_counter()
         with writer:
             if not resuming:
                 writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
                 self._snapshot(writer)
-            while not self.finished:
-                try:
-                    dt, lands = self.advance()
-                except SimulationError:
-                    writer.write(f"failed_step_{self.step:06d}.h5", self.state, self.time, self.step)
-                    raise
-                writer.diagnostics(self.step, self.time, dt, diagnostics(self.state, self.forces))
-                if lands:
-                    self._snapshot(writer)
-                if not warned and (message := self.courant_warning()):
-                    warn(message)
-                    warned = True
-                if not warned_h and (message := self.forces.smoothing_report):
-                    warn(f"{message} at step {self.step}, t = {self.time:.4g}")
-                    warned_h = True
-                if on_step:
-                    on_step(self)
-                if stop is not None and not self.finished and stop():
-                    path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
-                    raise RunInterrupted(path, self.step, self.time)
+            self._loop(writer, on_step, warn, stop)
         (out / RESTART_FILE).unlink(missing_ok=True)
-        return dict(steps=self.step, wall=clock.perf_counter() - started,
-                    snapshots=writer.snapshots, diagnostics=writer.csv_path)
+        return dict(steps=int(self.step) - first_step, wall=clock.perf_counter() - started,
+                    snapshots=output.snapshot_files(out) if resuming else writer.snapshots,
+                    diagnostics=writer.csv_path, resumed_at=first_step if resuming else None)
+
+    def _loop(self, writer, on_step, warn, stop):
+        """Step to t_end: a diagnostics row per step, a snapshot at each output time."""
+        warned, warned_h = warn is None, warn is None
+        while not self.finished:
+            try:
+                dt, lands = self.advance()
+            except SimulationError:
+                writer.write(output.failed_name(self.step), self.state, self.time, self.step)
+                raise
+            writer.diagnostics(self.step, self.time, dt, diagnostics(self.state, self.forces))
+            if lands:
+                self._snapshot(writer)
+            if not warned and (message := self.courant_warning()):
+                warn(message)
+                warned = True
+            if not warned_h and (message := self.forces.smoothing_report):
+                warn(f"{message} at step {self.step}, t = {self.time:.4g}")
+                warned_h = True
+            if on_step:
+                on_step(self)
+            if stop is not None and not self.finished and stop():
+                path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
+                raise RunInterrupted(path, self.step, self.time)
 
     def _snapshot(self, writer):
         self.next_snapshot += 1
@@ -327,57 +372,3 @@ class Simulation:
         writer.write(path.name, self.state, self.time, self.step, self.schedule())
         writer.snapshots.append(path)
         self.last_snapshot_time = self.time
-
-
-class RunWriter:
-    """Snapshots and the diagnostics time series of one run (appended to when resuming)."""
-
-    def __init__(self, directory, parameters, dim, resume_step=None):
-        self.directory, self.parameters, self.dim = Path(directory), parameters, dim
-        self.csv_path = self.directory / "diagnostics.csv"
-        self.resume_step = resume_step
-        self.snapshots = []
-
-    def __enter__(self):
-        for leftover in self.directory.glob(".*.tmp*"):   # a killed writer's half-written file
-            leftover.unlink(missing_ok=True)
-        if self.resume_step is None:
-            self._file = open(self.csv_path, "w", newline="")
-            csv.writer(self._file).writerow(DIAGNOSTICS)
-        else:
-            self._truncate_csv(self.resume_step)
-            self._file = open(self.csv_path, "a", newline="")
-        self._csv = csv.writer(self._file)
-        return self
-
-    def __exit__(self, *exc):
-        self._file.close()
-
-    def _truncate_csv(self, last_step):
-        """Keep the header and the complete rows up to last_step: a killed run may have written
-        rows past its last snapshot, or half a row."""
-        kept = []
-        if self.csv_path.is_file():
-            lines = self.csv_path.read_text().splitlines(keepends=True)
-            kept = lines[:1]
-            for line in lines[1:]:
-                step = line.split(",", 1)[0]
-                if not line.endswith("\n") or not step.isdigit() or int(step) > last_step:
-                    break
-                kept.append(line)
-        if not kept:
-            kept = [",".join(DIAGNOSTICS) + "\r\n"]
-        tmp = self.csv_path.with_name(f".{self.csv_path.name}.tmp")
-        tmp.write_text("".join(kept))
-        os.replace(tmp, self.csv_path)
-
-    def diagnostics(self, step, t, dt, row):
-        self._csv.writerow([step, repr(t), repr(dt)] + [repr(float(row[k])) for k in DIAGNOSTICS[3:]])
-
-    def write(self, name, S, t, step, schedule=None):
-        """Write a snapshot file `name` in the run folder; diagnostics are flushed with it."""
-        self._file.flush()
-        os.fsync(self._file.fileno())
-        path = self.directory / name
-        io.write_snapshot(path, S, t, step, self.dim, self.parameters, schedule)
-        return path

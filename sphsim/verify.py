@@ -11,17 +11,11 @@ from pathlib import Path
 import numpy as np
 
 from sphsim import analytic
+from sphsim._figure import subplots
+from sphsim.measures import crossing_period
+from sphsim.scenes import derive
 from sphsim.config import scene_from_dict
 from sphsim.simulation import Simulation
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def row(case, quantity, sph, exact, wall):
@@ -53,8 +47,7 @@ def relaxed_star(dim, n, relax_time=15.0, kernel="truncated_gaussian", knobs=Non
 
 def time_series_figure(path, t, sph, exact, sph_label, exact_label, ylabel, title):
     """SPH against the exact curve over time, saved as PNG."""
-    plt = _plt()
-    fig, ax = plt.subplots(figsize=(6.4, 3.8), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.4, 3.8), constrained_layout=True)
     ax.plot(t, sph, label=sph_label)
     ax.plot(t, exact, "k--", lw=1, label=exact_label)
     ax.set_xlabel("t")
@@ -62,7 +55,6 @@ def time_series_figure(path, t, sph, exact, sph_label, exact_label, ylabel, titl
     ax.set_title(title)
     ax.legend(loc="lower left")
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def record(sim, measure):
@@ -76,13 +68,8 @@ def record(sim, measure):
 
 
 def zero_crossing_period(t, a):
-    """Period of an oscillation from the mean spacing of its zero crossings (two per period)."""
-    s = np.sign(a)
-    idx = np.flatnonzero(s[:-1] * s[1:] < 0)
-    crossings = t[idx] - a[idx] * (t[idx + 1] - t[idx]) / (a[idx + 1] - a[idx])
-    if crossings.size < 3:
-        return math.nan
-    return 2.0 * float(np.mean(np.diff(crossings)))
+    """Period of an oscillation sampled every step, from its zero crossings (linear)."""
+    return crossing_period(t, a, cubic=False)
 
 
 # -- cases ----------------------------------------------------------------------------------------
@@ -116,8 +103,8 @@ def mode_measure(m, radius):
 def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
     """1D star (gamma = 2), nu = 0, given v = amplitude P'_{m+1}(x/R): its frequency."""
     started = time.perf_counter()
-    probe = Simulation(scene_from_dict(relaxed_star(1, n, relax_time=0.0)))
-    lam, radius = probe.derived.lam, probe.derived.radius
+    probe = derive(scene_from_dict(relaxed_star(1, n, relax_time=0.0)))
+    lam, radius = probe.lam, probe.radius
     omega = analytic.mode_frequency(lam, 2.0, m)
     sim = Simulation(scene_from_dict(relaxed_star(
         1, n, knobs=knobs, effects=knob_effects(["pressure", "toy_gravity"], knobs),
@@ -141,8 +128,8 @@ def homologous_slope(S):
 def homologous(dim, n, out, a0, periods, case, knobs=None):
     """Star given v = a0 x, nu = 0: A(t) = sum m x.v / sum m |x|^2 against the H, C, A equations."""
     started = time.perf_counter()
-    probe = Simulation(scene_from_dict(relaxed_star(dim, n, relax_time=0.0)))
-    lam, radius = probe.derived.lam, probe.derived.radius
+    probe = derive(scene_from_dict(relaxed_star(dim, n, relax_time=0.0)))
+    lam, radius = probe.lam, probe.radius
     omega = analytic.breathing_frequency(lam, 2.0, dim)
     t_end = periods * 2 * math.pi / omega
     sim = Simulation(scene_from_dict(relaxed_star(
@@ -167,7 +154,8 @@ def shock_tube(n_left, out, knobs=None):
     """Sod at t = 0.2: relative L1 errors of density, velocity, pressure, internal energy."""
     from sphsim.config import load_scene
     from sphsim.io import read_snapshot
-    from sphsim.plotting import draw_snapshot, shock_tube_errors
+    from sphsim.measures import shock_tube_errors
+    from sphsim.plotting import draw_snapshot
 
     started = time.perf_counter()
     config = Path(__file__).parent / "configs" / "sod.yaml"
@@ -179,7 +167,7 @@ def shock_tube(n_left, out, knobs=None):
     if knobs.get("variable_h"):
         scene = replace(scene, effects=tuple(knob_effects(scene.effects, knobs)))
     sim = Simulation(scene)
-    summary = sim.run(Path(out) / "sod")
+    summary = sim.run(Path(out) / "sod", overwrite=True)
     wall = time.perf_counter() - started
     snap = read_snapshot(summary["snapshots"][-1])
     draw_snapshot(snap, Path(out) / "sod.png")
@@ -221,3 +209,14 @@ def format_table(rows):
         lines.append(f"{r['case']:<34} {r['quantity']:<24} {r['sph']:>11.5g} {r['exact']:>11.5g} "
                      f"{r['error']:>9.2e} {r['wall_s']:>7.2f}")
     return "\n".join(lines)
+
+
+def write_table(rows, path):
+    """The rows as CSV at `path`; returns the path."""
+    import csv
+
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return path

@@ -18,7 +18,9 @@ def params(scene, derived):
 
 
 def gamma_of(scene):
-    return 1.0 + 1.0 / scene.eos.n if scene.eos.gamma == "auto" else scene.eos.gamma
+    from sphsim.analytic import adiabatic_index
+
+    return adiabatic_index(scene.eos.gamma, scene.eos.n)
 
 
 @jit_term

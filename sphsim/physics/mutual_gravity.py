@@ -10,6 +10,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sphsim import measures
 from sphsim._jit import jit_term
 
 STAGE = "particle"
@@ -28,7 +29,7 @@ def params(scene, derived):
 
 
 def centre_of_mass(S):
-    return (S.m * S.x).sum(axis=1) / S.m.sum()
+    return measures.centre_of_mass(S.m, S.x)
 
 
 def prepare(S, prm):

@@ -22,3 +22,43 @@ ALL_SECTIONS = ("particles", "star", "initial", "perturbation", "star1", "star2"
 def scene_module(name):
     """The module of scene `name` (a key of SCENES)."""
     return importlib.import_module(SCENES[name])
+
+
+def derive(scene):
+    """The values the scene leaves implicit (lambda, h, the exact star): no particles, no forces."""
+    return scene_module(scene.scene).derive(scene)
+
+
+def load_scene(name_or_path, overrides=None):
+    """The validated Scene of a shipped scene name (`collapse`, `sod`, ...) or a YAML file, with
+    `overrides` applied: a dict {dotted key: value} or a list of "KEY=VALUE" strings (values
+    parsed as YAML), checked exactly as `sphsim run --set` checks them. ConfigError otherwise."""
+    import json
+
+    from sphsim import config
+
+    if isinstance(overrides, dict):
+        overrides = [f"{key}={json.dumps(value, default=str)}" for key, value in overrides.items()]
+    path = config.find_file(str(name_or_path), "configs", "config file", "scenes")
+    return config.load_scene(path, list(overrides or ()))
+
+
+# Values a run stores in place of 'auto', and the key that keeps the rule they came from.
+_RULES = {"toy_gravity.lambda": "toy_gravity.lambda_rule", "kernel.h": "kernel.h_rule"}
+
+
+def scene_from_parameters(parameters):
+    """The Scene a snapshot's stored parameters (the resolved scene, sphsim.io) describe."""
+    from sphsim.config import AUTO, dotted_keys, scene_from_dict
+
+    known, data = set(dotted_keys()), {}
+    for key, value in parameters.items():
+        if key in known:
+            if parameters.get(_RULES.get(key)) == AUTO:
+                value = AUTO
+            *parents, leaf = key.split(".")
+            node = data
+            for part in parents:
+                node = node.setdefault(part, {})
+            node[leaf] = value
+    return scene_from_dict(data)

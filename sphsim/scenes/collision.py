@@ -17,12 +17,14 @@ import math
 import numpy as np
 
 from sphsim.analytic import checked_lambda, toy_star_radius
-from sphsim.config import AUTO, ConfigError, scene_from_dict
+from sphsim.config import AUTO, ConfigError
+from sphsim.measures import centre_of_mass
+from sphsim.output import RELAXED_FILES  # noqa: F401 (re-exported: the name scripts know)
 from sphsim.particles import new_particles
+from sphsim.scenes import toy_star
 from sphsim.scenes.toy_star import Derived, auto_smoothing_length
 
 SECTIONS = ("star1", "star2", "collision")
-RELAXED_FILES = ("relaxed_star1.h5", "relaxed_star2.h5")
 
 
 COUNT_KEY = "star1.n"
@@ -61,20 +63,9 @@ def derive(scene):
 
 def relaxation_scene(scene, spec, h):
     """The damped single-star scene that relaxes one star of the collision."""
-    from sphsim.physics import smoothing_sections
-
-    smoothing_effects, smoothing = smoothing_sections(scene, derive(scene))
-    return scene_from_dict({
-        "scene": "toy_star", "dim": scene.dim,
-        "effects": ["pressure", "toy_gravity", "damping"] + smoothing_effects,
-        "particles": {"n": spec.n, "seed": spec.seed},
-        "star": {"mass": spec.mass, "radius": spec.radius},
-        "eos": {"kind": "polytropic", "k": scene.eos.k, "n": scene.eos.n},
-        "damping": {"nu": scene.collision.relax_nu},
-        "kernel": {"kind": scene.kernel.kind, "h": h},
-        "time": {"t_end": scene.collision.relax_time, "dt": "auto", "cfl": scene.time.cfl},
-        "output": {"every": scene.collision.relax_time}, **smoothing,
-    })
+    c = scene.collision
+    return toy_star.relaxation_scene(scene, derive(scene), spec.n, spec.seed, spec.mass, spec.radius,
+                                     h, c.relax_nu, c.relax_time, cfl=scene.time.cfl)
 
 
 def relaxed_star(scene, name, h):
@@ -115,7 +106,7 @@ def _read_relaxed(key, path, relax):
 
 def place(S, offset, velocity, first_id):
     """The star S moved to rest at `offset` (its own centre of mass), then given `velocity`."""
-    centre = (S.m * S.x).sum(axis=1) / S.m.sum()
+    centre = centre_of_mass(S.m, S.x)
     x = S.x - centre[:, None] + np.asarray(offset)[:, None]
     v = np.zeros_like(S.v) + np.asarray(velocity)[:, None]
     return x, v, S.m, S.u, first_id + np.arange(S.m.size)

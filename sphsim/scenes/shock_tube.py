@@ -7,6 +7,7 @@ up to t = 0.2. Fixed h = h_factor x the right (coarser) spacing: both sides have
 """
 import numpy as np
 
+from sphsim.analytic import adiabatic_index
 from sphsim.config import ConfigError
 from sphsim.particles import new_particles
 from sphsim.scenes.toy_star import Derived
@@ -52,7 +53,7 @@ def initial_state(scene, derived):
     right = np.arange(0.5, tube.half_width / dx_right) * dx_right
     x = np.zeros((3, left.size + right.size))
     x[0] = np.concatenate([left[::-1], right])
-    gamma = 1.0 + 1.0 / scene.eos.n if scene.eos.gamma == "auto" else scene.eos.gamma
+    gamma = adiabatic_index(scene.eos.gamma, scene.eos.n)
     u = np.where(x[0] < 0, tube.p_left / ((gamma - 1) * tube.rho_left),
                  tube.p_right / ((gamma - 1) * tube.rho_right))
     m = np.full(x.shape[1], tube.rho_left * dx_left)

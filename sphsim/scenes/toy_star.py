@@ -92,23 +92,31 @@ def initial_state(scene, derived):
 
 def _relaxed(scene, derived):
     """The scene's cloud after a damped collapse of relax_time (dt: auto), at rest."""
-    from sphsim.config import scene_from_dict
     from sphsim.simulation import Simulation
 
+    p, star, start = scene.particles, scene.star, scene.initial
+    relax = relaxation_scene(scene, derived, p.n, p.seed, star.mass, star.radius, derived.h,
+                             start.relax_nu, start.relax_time, lam=derived.lam)
+    S = Simulation(relax).run_to_end()
+    return new_particles(S.x, np.zeros_like(S.v), S.m, S.h, u=S.u, ids=S.ids)
+
+
+def relaxation_scene(scene, derived, n, seed, mass, radius, h, nu, t_end, lam=None, cfl=None):
+    """The damped single-star scene (dt: auto) that relaxes a star of n particles of `scene`'s
+    gas, kernel and smoothing, under `lam` (None: the lambda that holds it at its radius)."""
+    from sphsim.config import scene_from_dict
     from sphsim.physics import smoothing_sections
 
     smoothing_effects, smoothing = smoothing_sections(scene, derived)
-    relax = scene_from_dict({
-        "dim": scene.dim, "effects": ["pressure", "toy_gravity", "damping"] + smoothing_effects,
-        "particles": {"n": scene.particles.n, "seed": scene.particles.seed},
-        "star": {"mass": scene.star.mass, "radius": scene.star.radius},
+    time = {"t_end": t_end, "dt": "auto", **({} if cfl is None else {"cfl": cfl})}
+    return scene_from_dict({
+        "scene": "toy_star", "dim": scene.dim,
+        "effects": ["pressure", "toy_gravity", "damping"] + smoothing_effects,
+        "particles": {"n": n, "seed": seed}, "star": {"mass": mass, "radius": radius},
         "eos": {"kind": "polytropic", "k": scene.eos.k, "n": scene.eos.n},
-        "toy_gravity": {"lambda": derived.lam}, "damping": {"nu": scene.initial.relax_nu},
-        "kernel": {"kind": scene.kernel.kind, "h": derived.h},
-        "time": {"t_end": scene.initial.relax_time, "dt": "auto"},
-        "output": {"every": scene.initial.relax_time}, **smoothing})
-    S = Simulation(relax).run_to_end()
-    return new_particles(S.x, np.zeros_like(S.v), S.m, S.h, u=S.u, ids=S.ids)
+        **({} if lam is None else {"toy_gravity": {"lambda": lam}}), "damping": {"nu": nu},
+        "kernel": {"kind": scene.kernel.kind, "h": h}, "time": time,
+        "output": {"every": t_end}, **smoothing})
 
 
 def _from_snapshot(path, scene):

@@ -11,20 +11,12 @@ from pathlib import Path
 
 import yaml
 
+from sphsim._figure import subplots
 from sphsim.sweep.spec import SweepError
 from sphsim.sweep.table import read_results
 
 MAX_PANELS = 6
 MAX_GROUPS = 8
-
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def value(text):
@@ -157,7 +149,6 @@ def plot_sweep(directory):
     to trade against time (plot.pareto), DIR/pareto.png; returns their paths."""
     from sphsim import quantities
 
-    plt = _plt()
     directory = Path(directory)
     spec, rows = load(directory)
     x, group, others = axes_of(spec, rows)
@@ -168,8 +159,8 @@ def plot_sweep(directory):
         raise SweepError(f"--plot: {directory}/results.csv holds no quantity that varies")
     cols = min(3, len(names))
     rows_n = math.ceil(len(names) / cols)
-    fig, axes = plt.subplots(rows_n, cols, figsize=(5.2 * cols, 4.2 * rows_n), squeeze=False,
-                             constrained_layout=True)
+    fig, axes = subplots(rows_n, cols, figsize=(5.2 * cols, 4.2 * rows_n), squeeze=False,
+                         constrained_layout=True)
     for ax, name in zip(axes.flat, names):
         quantity_panel(ax, rows, x, name, group, others)
     for ax in list(axes.flat)[len(names):]:
@@ -179,13 +170,11 @@ def plot_sweep(directory):
     fig.suptitle(f"{directory.name}: scene {spec['scene']}, {len(rows)} runs")
     paths = [directory / "sweep.png"]
     fig.savefig(paths[0], dpi=100)
-    plt.close(fig)
     error = (spec.get("plot") or {}).get("pareto")
     if error:
-        fig, ax = plt.subplots(figsize=(6.4, 4.8), constrained_layout=True)
+        fig, ax = subplots(figsize=(6.4, 4.8), constrained_layout=True)
         pareto_panel(ax, rows, error, x, group, others, f"{spec['scene']}: {error} against cost")
         ax.legend(fontsize=8)
         paths.append(directory / "pareto.png")
         fig.savefig(paths[1], dpi=100)
-        plt.close(fig)
     return paths

@@ -1,0 +1,28 @@
+"""Figures without pyplot: the library never picks or changes matplotlib's backend.
+
+A matplotlib Figure made directly (not through pyplot) belongs to no backend and no pyplot
+state, so drawing one neither opens a window nor breaks a notebook's inline figures; savefig
+renders it with Agg. The CLI picks its own non-interactive backend (sphsim.cli._agg).
+"""
+import os
+from pathlib import Path
+
+
+def subplots(nrows=1, ncols=1, figsize=None, squeeze=True, constrained_layout=True, **kwargs):
+    """(Figure, axes) like pyplot.subplots, with no pyplot: nothing to close afterwards."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize, layout="constrained" if constrained_layout else None)
+    return fig, fig.subplots(nrows, ncols, squeeze=squeeze, **kwargs)
+
+
+def save(fig, path, dpi=110):
+    """Save `fig` as PNG at `path` atomically (temporary name, then rename); returns the path."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
+    try:
+        fig.savefig(tmp, dpi=dpi, format="png")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return path
