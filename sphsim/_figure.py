@@ -8,12 +8,33 @@ import os
 from pathlib import Path
 
 
-def subplots(nrows=1, ncols=1, figsize=None, squeeze=True, constrained_layout=True, **kwargs):
-    """(Figure, axes) like pyplot.subplots, with no pyplot: nothing to close afterwards."""
+def _figure_class():
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=figsize, layout="constrained" if constrained_layout else None)
+    class ShownFigure(Figure):
+        """A Figure that Jupyter shows as PNG whether or not pyplot's inline backend is active
+        yet (it registers its PNG formatter only once pyplot has drawn)."""
+
+        def _repr_png_(self):
+            import io
+
+            buffer = io.BytesIO()
+            self.savefig(buffer, format="png", dpi=90)
+            return buffer.getvalue()
+
+    return ShownFigure
+
+
+def subplots(nrows=1, ncols=1, figsize=None, squeeze=True, constrained_layout=True, **kwargs):
+    """(Figure, axes) like pyplot.subplots, with no pyplot: nothing to close afterwards."""
+    global _FIGURE
+    if _FIGURE is None:
+        _FIGURE = _figure_class()
+    fig = _FIGURE(figsize=figsize, layout="constrained" if constrained_layout else None)
     return fig, fig.subplots(nrows, ncols, squeeze=squeeze, **kwargs)
+
+
+_FIGURE = None
 
 
 def save(fig, path, dpi=110):

@@ -206,4 +206,4 @@ def _read(f, path):
     schedule = {k[len("sphsim_"):]: _from_attr(v) for k, v in header.items() if k.startswith("sphsim_")}
     return Snapshot(time=float(header["Time"]), step=int(header.get("Step", 0)),
                     dim=int(header["Dimension"]), data=data, parameters=params, schedule=schedule,
-                    header={k: _from_attr(v) for k, v in header.items()})
+                    header={k: v if isinstance(v, np.ndarray) else _from_attr(v) for k, v in header.items()})

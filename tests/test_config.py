@@ -10,13 +10,21 @@ from sphsim.scenes.toy_star import auto_smoothing_length, derive
 
 from conftest import CONFIGS
 
-PUBLIC_KEYS = ["dim", "particles.n", "particles.seed", "star.mass", "star.radius", "eos.k", "eos.n",
-               "damping.nu", "kernel.kind", "kernel.h", "time.t_end", "time.dt", "output.dir",
-               "output.every", "effects"]
+# Each documented key with a value unlike its default, and where the scene must show it.
+PUBLIC_KEYS = {"dim": 3, "particles.n": 123, "particles.seed": 7, "star.mass": 3.5, "star.radius": 0.6,
+               "eos.k": 0.25, "eos.n": 1.5, "damping.nu": 0.4, "kernel.kind": "cubic_spline",
+               "kernel.h": 0.07, "time.t_end": 3.0, "time.dt": "auto", "output.dir": "somewhere/else",
+               "output.every": 0.25, "effects": ["pressure", "toy_gravity"]}
 
 
-def test_public_dotted_keys_exist():
+def test_public_dotted_keys_set_what_they_name():
+    default = flatten(scene_from_dict({}))
     assert set(PUBLIC_KEYS) <= set(dotted_keys())
+    for key, value in PUBLIC_KEYS.items():
+        assert default[key] != value, key
+        scene = scene_from_dict(apply_overrides({}, [f"{key}={value}"]))
+        changed = {k for k, v in flatten(scene).items() if v != default[k]}
+        assert changed == {key} and flatten(scene)[key] == value, key
 
 
 @pytest.mark.parametrize("dim, expected", [(1, 1.4222222222), (2, 1.6096262887), (3, 2.0120328608)])

@@ -98,7 +98,12 @@ def test_mass_ratio_100_to_1_collision():
     sim.run_to_end()
     S = sim.state
     assert np.isfinite(S.x).all() and np.abs(S.x).max() < 3.0
-    assert S.m.sum() == pytest.approx(10.1, rel=1e-14)
+    # The engine reorders particles as they move: each one must keep its own mass (star 1's
+    # 200 particles of 10/200 with IDs 0-199, star 2's 20 of 0.1/20 after them), which a sum
+    # over all of them would not notice.
+    by_id = np.argsort(S.ids)
+    assert list(S.ids[by_id]) == list(range(220))
+    assert np.array_equal(S.m[by_id], np.r_[np.full(200, 10.0 / 200), np.full(20, 0.1 / 20)])
 
 
 def test_far_too_large_fixed_step_is_reported_and_stays_finite():

@@ -59,7 +59,7 @@ def test_sigkill_at_any_point_then_resume_is_bitwise_identical(uninterrupted, tm
     proc = cli("run", COLLAPSE, *LONG, "--resume", out)
     assert proc.wait() == 0, proc.stderr.read()
     assert_same_snapshot(out / "snapshot_0128.h5", uninterrupted / "snapshot_0128.h5")
-    assert (out / "diagnostics.csv").read_text() == (uninterrupted / "diagnostics.csv").read_text()
+    assert (out / "diagnostics.csv").read_bytes() == (uninterrupted / "diagnostics.csv").read_bytes()
     assert not list(out.glob(".*tmp*")), "temporary files left behind"
 
 

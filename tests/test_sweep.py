@@ -171,7 +171,22 @@ def test_plot_draws_quantities_and_pareto_front(tiny_sweep):
     result = invoke("sweep", "--plot", out)
     assert result.exit_code == 0, result.output
     for name in ("sweep.png", "pareto.png"):
-        assert (out / name).stat().st_size > 10_000
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # What is drawn is the table: each panel's line is the mean over repeats of its quantity
+    # per N, and the red line is the Pareto front of profile_error against wall time.
+    from sphsim.sweep.plot import pareto, sweep_figures
+
+    figures = sweep_figures(out)
+    ok = [r for r in rows_of(out) if r["status"] == "ok"]
+    panels = {ax.get_ylabel(): ax for ax in figures["sweep.png"].axes if ax.get_visible()}
+    for quantity in ("mode_frequency", "profile_error"):
+        xs, ys = panels[quantity].lines[0].get_data()
+        by_n = {n: [float(r[quantity]) for r in ok if float(r["particles.n"]) == n] for n in (30.0, 40.0)}
+        assert list(xs) == [30.0, 40.0]
+        assert list(ys) == pytest.approx([sum(v) / len(v) for v in by_n.values()], rel=1e-12)
+    front = [line for line in figures["pareto.png"].axes[0].lines if line.get_label() == "Pareto front"][0]
+    table = [{"wall_s": float(r["wall_s"]), "profile_error": float(r["profile_error"])} for r in ok]
+    assert list(front.get_xdata()) == [r["wall_s"] for r in pareto(table, "profile_error")]
 
 
 def test_killed_sweep_started_again_runs_only_the_missing_runs(tmp_path):

@@ -147,6 +147,15 @@ def pareto_panel(ax, rows, error, x, group, others, title=""):
 def plot_sweep(directory):
     """Draw DIR/sweep.png (each recorded quantity against x) and, where the file names an error
     to trade against time (plot.pareto), DIR/pareto.png; returns their paths."""
+    paths = []
+    for name, fig in sweep_figures(directory).items():
+        paths.append(Path(directory) / name)
+        fig.savefig(paths[-1], dpi=100)
+    return paths
+
+
+def sweep_figures(directory):
+    """{file name: Figure}: sweep.png, and pareto.png where the sweep names plot.pareto."""
     from sphsim import quantities
 
     directory = Path(directory)
@@ -168,13 +177,11 @@ def plot_sweep(directory):
     if axes.flat[0].get_legend_handles_labels()[0]:
         axes.flat[0].legend(fontsize=8)
     fig.suptitle(f"{directory.name}: scene {spec['scene']}, {len(rows)} runs")
-    paths = [directory / "sweep.png"]
-    fig.savefig(paths[0], dpi=100)
+    figures = {"sweep.png": fig}
     error = (spec.get("plot") or {}).get("pareto")
     if error:
         fig, ax = subplots(figsize=(6.4, 4.8), constrained_layout=True)
         pareto_panel(ax, rows, error, x, group, others, f"{spec['scene']}: {error} against cost")
         ax.legend(fontsize=8)
-        paths.append(directory / "pareto.png")
-        fig.savefig(paths[1], dpi=100)
-    return paths
+        figures["pareto.png"] = fig
+    return figures
