@@ -20,6 +20,7 @@ from sphsim.integrators import courant_dt, force_dt, leapfrog_step
 from sphsim.neighbours.cell_list import CellListError
 from sphsim.output import RESTART_FILE, OutputSchedule, RunWriter  # noqa: F401 (re-exported)
 from sphsim.particles import Particles
+from sphsim.physics import eos_module
 from sphsim.scenes import scene_module
 
 # Warn past 5x the Courant step: measured on damped collapses, 4.4x still converged, 9x did not.
@@ -88,18 +89,15 @@ def check_finite(S, step, t):
 
 
 def resolved_parameters(scene, derived=None):
-    """{dotted key: value} of the scene with derived values (lambda, h, ...) in place of 'auto'."""
+    """{dotted key: value} of the scene with derived values (lambda, h, ...) in place of 'auto':
+    what the scene derives (sphsim.scenes.parameters) and what its effects resolve."""
+    from sphsim.physics import resolved_sections
+    from sphsim.scenes import parameters
+
     d = derived or scene_module(scene.scene).derive(scene)
     params = flatten(scene, skip=foreign_sections(scene))
-    params.update({"toy_gravity.lambda": d.lam, "toy_gravity.lambda_rule": str(scene.toy_gravity.lam),
-                   "kernel.h": d.h, "kernel.h_rule": str(scene.kernel.h),
-                   "exact.lambda": d.lam, "exact.radius": d.radius, "exact.mass": d.mass,
-                   "exact.k": scene.eos.k, "exact.n": scene.eos.n})
-    params.update(d.extra)
-    if "variable_h" in scene.effects:
-        from sphsim.physics import variable_h
-
-        params.update({f"variable_h.{k}": v for k, v in variable_h.resolve(scene, d).items()})
+    params.update(parameters(scene, d))
+    params.update(resolved_sections(scene, d))
     return params
 
 
@@ -146,9 +144,8 @@ class Simulation:
             return
         state, self.extra_outputs = module.initial_state(scene, self.derived)
         self.state, _ = self.forces(state)
-        if scene.eos.kind == "ideal_gas" and not self.state.u.any():
-            # Start an adiabatic gas on its polytrope: u = n k rho^(1/n).
-            self.state.u[:] = scene.eos.n * scene.eos.k * self.state.rho ** (1.0 / scene.eos.n)
+        start = getattr(eos_module(scene.eos.kind), "start", None)   # the EOS's own initial u
+        if start is not None and start(self.state, scene):
             self.state, _ = self.forces(self.state)
         self.step, self.time = 0, 0.0
         self._segment, self._segment_start, self._steps_in_segment = 0, 0.0, 0

@@ -33,17 +33,17 @@ def run_files(folder):
             if p.name.startswith("snapshot_") or p.name == "diagnostics.csv"}
 
 
-def test_python_run_equals_sphsim_run_bitwise(tmp_path):
+def test_python_run_equals_sphsim_run_bitwise(tmp_path, short_run):
     """`import sphsim; sphsim.Simulation(sphsim.load_scene("collapse")).run(dir)` against
-    `sphsim run configs/collapse.yaml`, every snapshot and diagnostics.csv byte for byte. All
-    three processes load numba's cached machine code: the first one (a warm-up) compiles it if
-    the cache is cold, and code compiled in memory may differ from the cached in the last bit."""
-    for name in ("warm", "api", "cli"):
+    `sphsim run configs/collapse.yaml`, every snapshot and diagnostics.csv byte for byte. Both
+    processes load numba's cached machine code, which short_run (the collapse's scheme, in this
+    process) has written if the cache was cold: code compiled in memory may differ from the
+    cached in the last bit (README, "Bitwise means the same machine code")."""
+    for name in ("api", "cli"):
         (tmp_path / name).mkdir()
     code = "import sphsim; sphsim.Simulation(sphsim.load_scene('collapse')).run('output/collapse')"
-    for name in ("warm", "api"):
-        done = python(code, tmp_path / name)
-        assert done.returncode == 0, done.stderr
+    done = python(code, tmp_path / "api")
+    assert done.returncode == 0, done.stderr
     cli = subprocess.run([sys.executable, "-m", "sphsim.cli", "run", str(CONFIGS / "collapse.yaml"), "--no-plot"],
                          cwd=tmp_path / "cli", capture_output=True, text=True, timeout=300,
                          env={**os.environ, "OMP_WAIT_POLICY": "passive"})

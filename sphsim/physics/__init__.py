@@ -20,6 +20,10 @@ An effect module defines
   potential_energy(S, prm)  optional: its share of the diagnostics' potential energy.
   max_dt(prm, factor)       optional: the largest step its own timescale allows under time.dt: auto
                             (factor = time.force_factor), e.g. 1/sqrt(lambda) for toy gravity.
+  resolve(scene, derived)   optional: {key: value} of its config section with 'auto' resolved,
+                            stored in the snapshots' /Parameters as NAME.key.
+An EOS module may define start(S, scene) -> bool: fill in the initial state it needs (the ideal
+gas: u on the polytrope) and say whether it changed anything.
 An effect a scene does not name is never imported into the generated loops, so it is neither
 compiled nor run (see sphsim/scheme.py).
 """
@@ -57,3 +61,13 @@ def smoothing_sections(scene, derived):
     if "variable_h" not in scene.effects:
         return [], {}
     return effect_module("variable_h").sections(scene, derived)
+
+
+def resolved_sections(scene, derived):
+    """{NAME.key: value} of what the scene's effects resolve (their `resolve` hooks)."""
+    out = {}
+    for name in scene.effects:
+        module = effect_module(name)
+        if hasattr(module, "resolve"):
+            out.update({f"{name}.{key}": value for key, value in module.resolve(scene, derived).items()})
+    return out

@@ -23,6 +23,15 @@ def gamma_of(scene):
     return adiabatic_index(scene.eos.gamma, scene.eos.n)
 
 
+def start(S, scene):
+    """Hook at t = 0: a gas the scene gave no u starts on its polytrope, u = n k rho^(1/n)
+    (filled in place). Returns whether it did, so the forces are evaluated again."""
+    if S.u.any():
+        return False
+    S.u[:] = scene.eos.n * scene.eos.k * S.rho ** (1.0 / scene.eos.n)
+    return True
+
+
 @jit_term
 def eos(i, S, prm):
     """(P, u, c) of particle i from its density and internal energy."""

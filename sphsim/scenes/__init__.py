@@ -6,6 +6,9 @@ A scene module defines
   mean_spacing(scene)          (V/N)^(1/d) of the start: h / it is the eta of the fixed-h rule
   initial_state(scene, derived) -> (Particles, {file name: (Particles, parameters)})
                                the start state, and extra snapshots to save with the run
+  parameters(scene, derived)   optional: the derived values a run stores (default below)
+
+and here: derive(scene), load_scene(name or path, overrides), scene_from_parameters(stored).
 """
 import importlib
 
@@ -27,6 +30,19 @@ def scene_module(name):
 def derive(scene):
     """The values the scene leaves implicit (lambda, h, the exact star): no particles, no forces."""
     return scene_module(scene.scene).derive(scene)
+
+
+def parameters(scene, derived):
+    """{dotted key: value} a run stores beside the scene: the lambda and h it uses (and the rule
+    they came from), the exact star it settles into, and the scene's own extras (Derived.extra).
+    A scene module may replace these with a `parameters(scene, derived)` hook of its own."""
+    module = scene_module(scene.scene)
+    if hasattr(module, "parameters"):
+        return module.parameters(scene, derived)
+    return {"toy_gravity.lambda": derived.lam, "toy_gravity.lambda_rule": str(scene.toy_gravity.lam),
+            "kernel.h": derived.h, "kernel.h_rule": str(scene.kernel.h),
+            "exact.lambda": derived.lam, "exact.radius": derived.radius, "exact.mass": derived.mass,
+            "exact.k": scene.eos.k, "exact.n": scene.eos.n, **derived.extra}
 
 
 def load_scene(name_or_path, overrides=None):
