@@ -169,10 +169,11 @@ def movie(directory, output, fps):
 
 def _movie(directory, output=None, fps=12):
     from sphsim.io import SnapshotError
-    from sphsim.movie import MovieError, make_movie, snapshot_files
+    from sphsim.movie import MovieError, make_movie
+    from sphsim.output import SNAPSHOT_GLOB, snapshot_files
 
     if not snapshot_files(directory):
-        raise InputError(f"{directory}: no snapshot_*.h5 files to make a movie of")
+        raise InputError(f"{directory}: no {SNAPSHOT_GLOB} files to make a movie of")
     _agg()
     try:
         return make_movie(directory, output, fps)
@@ -188,6 +189,7 @@ def bundled_config(name):
 
 
 def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, resume_dir=None):
+    from sphsim.output import failed_name
     from sphsim.simulation import RunInterrupted, SimulationError
 
     if resume_dir is not None:
@@ -207,7 +209,7 @@ def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, re
     try:
         summary = _run_with_progress(sim, out, stop)
     except SimulationError as err:
-        raise RunFailed(f"{err}. Failed state: {out}/failed_step_{sim.step:06d}.h5; last good snapshot "
+        raise RunFailed(f"{err}. Failed state: {out / failed_name(sim.step)}; last good snapshot "
                         f"(t = {sim.last_snapshot_time:.6g}) kept in {out}") from None
     except RunInterrupted as err:
         raise Interrupted(f"{err}; continue with the same command and --resume {out}") from None
@@ -251,9 +253,7 @@ def _checkpoint(out, scene):
         check_resumable(scene, snap, out)
     except (ResumeError, SnapshotError) as err:
         raise InputError(f"--resume: {err}") from None
-    if snap.time >= scene.time.t_end * (1 - 1e-12):
-        return None
-    return snap
+    return None if snap.time >= scene.time.t_end * (1 - 1e-12) else snap
 
 
 def _load(config, overrides, output, threads):

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+DIAGNOSTICS_FILE = "diagnostics.csv"
 DIAGNOSTICS = ["step", "time", "dt", "kinetic_energy", "internal_energy", "potential_energy",
                "total_energy", "momentum_x", "momentum_y", "momentum_z", "angular_momentum_z",
                "max_speed", "min_density", "max_density"]
@@ -36,7 +37,7 @@ def read_diagnostics(folder):
 
     path = Path(folder)
     if path.is_dir():
-        path = path / "diagnostics.csv"
+        path = path / DIAGNOSTICS_FILE
     try:
         with open(path, newline="") as f:
             rows = list(csv.reader(f))

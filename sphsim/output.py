@@ -10,11 +10,10 @@ import os
 from pathlib import Path
 
 from sphsim import io
-from sphsim.diagnostics import DIAGNOSTICS
+from sphsim.diagnostics import DIAGNOSTICS, DIAGNOSTICS_FILE
 from sphsim.errors import SphsimError
 
 SNAPSHOT_GLOB = "snapshot_*.h5"
-DIAGNOSTICS_FILE = "diagnostics.csv"
 RESTART_FILE = "restart.h5"
 FINAL_FIGURE = "final.png"
 MOVIE_FILES = ("movie.gif", "movie.mp4")

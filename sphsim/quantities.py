@@ -15,7 +15,7 @@ from types import SimpleNamespace
 import numpy as np
 
 from sphsim import analytic
-from sphsim.diagnostics import DIAGNOSTICS
+from sphsim.diagnostics import DIAGNOSTICS, DIAGNOSTICS_FILE
 from sphsim.measures import centre_of_mass, crossing_period
 
 # Collisions: toy gravity is a harmonic well that binds everything, so "ejected" has to be a
@@ -37,15 +37,16 @@ class RunFolder:
 
     @cached_property
     def final_row(self):
-        with open(self.folder / "diagnostics.csv", newline="") as f:
+        with open(self.folder / DIAGNOSTICS_FILE, newline="") as f:
             rows = list(csv.DictReader(f))
         return {k: float(v) for k, v in rows[-1].items()}   # written with repr: exact round trip
 
     @cached_property
     def snapshots(self):
         from sphsim.io import read_snapshot
+        from sphsim.output import snapshot_files
 
-        return [read_snapshot(p) for p in sorted(self.folder.glob("snapshot_*.h5"))]
+        return [read_snapshot(p) for p in snapshot_files(self.folder)]
 
     @property
     def final(self):
