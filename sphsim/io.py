@@ -163,7 +163,8 @@ def _from_attr(value):
 
 
 def read_snapshot(path):
-    """Read and validate a snapshot; any problem is a one-line SnapshotError."""
+    """The Snapshot at `path` (a mapping {dataset name: array}, rows in ParticleIDs order, with
+    .time, .parameters, .header), read and validated; any problem is a one-line SnapshotError."""
     path = Path(path)
     if not path.is_file():
         raise SnapshotError(f"{path}: no such snapshot file")
