@@ -179,8 +179,9 @@ def test_plot_draws_quantities_and_pareto_front(tiny_sweep):
     figures = sweep_figures(out)
     ok = [r for r in rows_of(out) if r["status"] == "ok"]
     panels = {ax.get_ylabel(): ax for ax in figures["sweep.png"].axes if ax.get_visible()}
-    for quantity in ("mode_frequency", "profile_error"):
-        xs, ys = panels[quantity].lines[0].get_data()
+    assert len(panels) == 6   # MAX_PANELS of the quantities that vary
+    for quantity, ax in panels.items():
+        xs, ys = ax.lines[0].get_data()
         by_n = {n: [float(r[quantity]) for r in ok if float(r["particles.n"]) == n] for n in (30.0, 40.0)}
         assert list(xs) == [30.0, 40.0]
         assert list(ys) == pytest.approx([sum(v) / len(v) for v in by_n.values()], rel=1e-12)
