@@ -217,3 +217,20 @@ def test_readme_python_api_runs_as_written(tmp_path):
     done = python("\n".join(blocks), tmp_path, MPLBACKEND="Agg")
     assert done.returncode == 0, done.stderr
     assert "relative L1 error" in done.stdout and (tmp_path / "output/api/snapshot_0010.h5").is_file()
+
+
+@pytest.mark.parametrize("config", sorted(p.stem for p in CONFIGS.glob("*.yaml")))
+@pytest.mark.parametrize("extra", [{}, {"effects": ["pressure", "toy_gravity", "variable_h"], "kernel.h": 0.05}])
+def test_the_stored_parameters_give_back_the_scene(config, extra):
+    """Simulation.resume(folder) rebuilds the scene from a snapshot's /Parameters: every shipped
+    scene, with 'auto' rules and variable_h's resolved keys, comes back as the same run."""
+    from sphsim.scenes import scene_from_parameters
+    from sphsim.simulation import resolved_parameters
+
+    if extra and config in ("collide", "sod"):
+        extra = {"kernel.h": 0.05}
+    scene = sphsim.load_scene(config, extra)
+    stored = resolved_parameters(scene)
+    again = scene_from_parameters(stored)
+    assert resolved_parameters(again) == stored
+    assert again.toy_gravity.lam == scene.toy_gravity.lam and again.kernel.h == scene.kernel.h
