@@ -20,7 +20,7 @@ from sphsim.integrators import courant_dt, force_dt, leapfrog_step
 from sphsim.neighbours.cell_list import CellListError
 from sphsim.output import RESTART_FILE, OutputSchedule, RunWriter  # noqa: F401 (re-exported)
 from sphsim.particles import Particles
-from sphsim.physics import eos_module
+from sphsim.physics import effect_module, eos_module
 from sphsim.scenes import scene_module
 
 # Warn past 5x the Courant step: measured on damped collapses, 4.4x still converged, 9x did not.
@@ -245,9 +245,14 @@ class Simulation:
         own = self.forces.max_dt(self.scene.time.force_factor)
         if dt > COURANT_WARN_FACTOR * own:
             return (f"time.dt = {dt:g} is {dt / own:.1f}x the step the effects' own timescales allow "
-                    f"(time.force_factor / sqrt(lambda) or / nu = {own:.3g}) {where}; set "
+                    f"({self._max_dt_rules()} = {own:.3g}) {where}; set "
                     f"time.dt <= {own:.2g} or time.dt: auto")
         return None
+
+    def _max_dt_rules(self):
+        """'A or B': how the scene's effects bound the step (their MAX_DT_RULE hooks)."""
+        rules = [getattr(effect_module(name), "MAX_DT_RULE", None) for name in self.scene.effects]
+        return " or ".join(dict.fromkeys(rule for rule in rules if rule)) or "the effects' max_dt"
 
     def advance(self, until=None):
         """One step; returns (dt taken, whether it landed on an output time).

@@ -19,7 +19,8 @@ An effect module defines
   prepare(S, prm) -> prm    optional: refreshes parameters before each force evaluation.
   potential_energy(S, prm)  optional: its share of the diagnostics' potential energy.
   max_dt(prm, factor)       optional: the largest step its own timescale allows under time.dt: auto
-                            (factor = time.force_factor), e.g. 1/sqrt(lambda) for toy gravity.
+                            (factor = time.force_factor), e.g. 1/sqrt(lambda) for toy gravity;
+  MAX_DT_RULE               with max_dt: how it reads ("time.force_factor / nu"), for warnings.
   resolve(scene, derived)   optional: {key: value} of its config section with 'auto' resolved,
                             stored in the snapshots' /Parameters as NAME.key.
 An EOS module may define start(S, scene) -> bool: fill in the initial state it needs (the ideal

@@ -22,6 +22,9 @@ def term(i, S, prm):
     return -prm.nu * S.v[0, i], -prm.nu * S.v[1, i], -prm.nu * S.v[2, i], 0.0, 0.0
 
 
+MAX_DT_RULE = "time.force_factor / nu"   # how max_dt reads, for the warning a too-large fixed dt gets
+
+
 def max_dt(prm, factor):
     """factor / nu: the drag's decay time resolved (explicit drag is unstable past dt = 2/nu)."""
     return factor / prm.nu if prm.nu > 0 else math.inf

@@ -51,6 +51,9 @@ def potential_energy(S, prm):
     return 0.5 * prm.lam * float(np.sum(S.m * np.sum(d * d, axis=0)))
 
 
+MAX_DT_RULE = "time.force_factor / sqrt(lambda)"   # how max_dt reads, for the warning a too-large fixed dt gets
+
+
 def max_dt(prm, factor):
     """factor / sqrt(lambda): the oscillation about the centre of mass resolved whatever h is."""
     return factor / math.sqrt(prm.lam) if prm.lam > 0 else math.inf
