@@ -164,6 +164,12 @@ class ViscosityConfig:
 
 
 @dataclass(frozen=True)
+class EnergyConfig:
+    """What the energy effect evolves: u by du/dt, or e = v^2/2 + u by de/dt (u = e - v^2/2)."""
+    form: str = option("internal", as_str, one_of("internal", "total"))
+
+
+@dataclass(frozen=True)
 class ToyGravityConfig:
     lam: object = option(AUTO, as_float_or_auto, positive, key="lambda")
 
@@ -215,6 +221,7 @@ class Scene:
     toy_gravity: ToyGravityConfig = ToyGravityConfig()
     damping: DampingConfig = DampingConfig()
     viscosity: ViscosityConfig = ViscosityConfig()
+    energy: EnergyConfig = EnergyConfig()
     kernel: KernelConfig = KernelConfig()
     variable_h: VariableHConfig = VariableHConfig()
     time: TimeConfig = TimeConfig()

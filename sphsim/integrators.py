@@ -12,6 +12,8 @@ def leapfrog_step(S, dt, forces):
     Velocity-dependent terms (damping, viscosity, the energy equation) see the predicted
     v_{n+1} = v_{n+1/2} + a_n dt/2; u, when the scene evolves it, is kicked like v.
     """
+    if forces.evolves_e:
+        return _leapfrog_total_energy(S, dt, forces)
     v_half = S.v + 0.5 * dt * S.a
     u_half = S.u + 0.5 * dt * S.dudt if forces.evolves_u else None
     S.x[:] += dt * v_half
@@ -22,6 +24,21 @@ def leapfrog_step(S, dt, forces):
     S.v[:] = gather(v_half, order) + 0.5 * dt * S.a
     if forces.evolves_u:
         S.u[:] = gather(u_half, order) + 0.5 * dt * S.dudt
+    return S
+
+
+def _leapfrog_total_energy(S, dt, forces):
+    """Kick-drift-kick on (x, v, e = v^2/2 + u) with S.dudt = de/dt (energy.form: total): e is
+    kicked like v, and u = e - v^2/2 given to the equation of state and kept in S.u."""
+    half_v2 = lambda v: 0.5 * np.einsum("ki,ki->i", v, v)
+    v_half = S.v + 0.5 * dt * S.a
+    e_half = S.u + half_v2(S.v) + 0.5 * dt * S.dudt
+    S.x[:] += dt * v_half
+    S.v[:] = v_half + 0.5 * dt * S.a
+    S.u[:] = e_half + 0.5 * dt * S.dudt - half_v2(S.v)
+    S, order = forces(S)
+    S.v[:] = gather(v_half, order) + 0.5 * dt * S.a
+    S.u[:] = gather(e_half, order) + 0.5 * dt * S.dudt - half_v2(S.v)
     return S
 
 

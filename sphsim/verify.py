@@ -175,7 +175,8 @@ def shock_tube(n_left, out, knobs=None):
     scene = load_scene(config, [f"shock_tube.n_left={n_left}", f"output.dir={out}/sod", "output.every=0.2",
                                 f"kernel.h_factor={knobs.get('h_factor', 1.0)}",
                                 f"kernel.kind={knobs.get('kernel', 'cubic_spline')}",
-                                f"time.cfl={knobs.get('cfl', 0.3)}"])
+                                f"time.cfl={knobs.get('cfl', 0.3)}",
+                                f"energy.form={knobs.get('energy_form', 'internal')}"])
     if knobs.get("variable_h"):
         scene = replace(scene, effects=tuple(knob_effects(scene.effects, knobs)))
     sim = Simulation(scene)

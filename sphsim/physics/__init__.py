@@ -27,6 +27,7 @@ import importlib
 
 EFFECTS = {
     "pressure": "sphsim.physics.pressure",
+    "pressure_1977": "sphsim.physics.pressure_1977",
     "toy_gravity": "sphsim.physics.toy_gravity",
     "damping": "sphsim.physics.damping",
     "mutual_gravity": "sphsim.physics.mutual_gravity",
