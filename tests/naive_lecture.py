@@ -65,3 +65,10 @@ def total_energy_rate(x, v, m, rho, P, h, kernel, dim):
     vj = np.einsum("kij,kj->ij", g, v)     # v_j . grad_i W_ij
     vi = np.einsum("kij,ki->ij", g, v)     # v_i . grad_i W_ij
     return -(m[None, :] * (q[:, None] * vj + q[None, :] * vi)).sum(axis=1)
+
+
+def gradient_conservative(x, m, rho, A, h, kernel, dim):
+    """rho_i sum_j m_j (A_j/rho_j^2 + A_i/rho_i^2) grad_i W_ij (the 1982 force's sign)."""
+    _, g = pairs(x, h, kernel, dim)
+    c = rho[:, None] * m[None, :] * ((A / rho**2)[None, :] + (A / rho**2)[:, None])
+    return (g * c[None]).sum(axis=2)
