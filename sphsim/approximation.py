@@ -23,12 +23,12 @@ from sphsim._jit import jit, jit_term
 from sphsim.neighbours.cell_list import build_cells
 
 GRADIENT_FORMS = ("direct", "symmetric_1", "symmetric_2", "symmetric_3", "conservative")
-LABELS = {
-    "direct": r"$\sum_j \frac{m_j}{\rho_j} A_j \nabla W$",
-    "symmetric_1": r"$\frac{1}{\rho_i}\sum_j m_j (A_j - A_i) \nabla W$",
-    "symmetric_2": r"$\sum_j \frac{m_j}{\rho_j} (A_j - A_i) \nabla W$",
-    "symmetric_3": r"$\rho_i \sum_j m_j (\frac{A_j}{\rho_j^2} - \frac{A_i}{\rho_i^2}) \nabla W$",
-    "conservative": r"$\rho_i \sum_j m_j (\frac{A_j}{\rho_j^2} + \frac{A_i}{\rho_i^2}) \nabla W$",
+LABELS = {   # for figures (matplotlib mathtext)
+    "direct": r"direct: $\sum_j (m_j/\rho_j) A_j \nabla_i W_{ij}$",
+    "symmetric_1": r"symmetric_1: $(1/\rho_i) \sum_j m_j (A_j - A_i) \nabla_i W_{ij}$",
+    "symmetric_2": r"symmetric_2: $\sum_j (m_j/\rho_j) (A_j - A_i) \nabla_i W_{ij}$",
+    "symmetric_3": r"symmetric_3: $\rho_i \sum_j m_j (A_j/\rho_j^2 - A_i/\rho_i^2) \nabla_i W_{ij}$",
+    "conservative": r"conservative: $\rho_i \sum_j m_j (A_j/\rho_j^2 + A_i/\rho_i^2) \nabla_i W_{ij}$",
 }
 
 

@@ -93,8 +93,7 @@ def approximation(quick, out):
         rows.append(row(case, "grad x error (any form)", lat[kernel]["linear"][-1], 0.0, wall))
         at = DISORDERS.index(0.2)
         for form in ap.GRADIENT_FORMS:
-            rows.append(row(f"20% disorder, {kernel}, N = {n_dis}^2", f"grad x error, {form}",
-                            dis[kernel][form]["linear"][at], 0.0, wall))
+            rows.append(row(f"grad x, 20% disorder, {kernel}", form, dis[kernel][form]["linear"][at], 0.0, wall))
     return rows
 
 
@@ -117,7 +116,7 @@ def _lattice_figure(plt, lat, path):
 
 
 def _disorder_figure(plt, dis, nside, path):
-    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5), constrained_layout=True, sharex=True)
+    fig, axes = plt.subplots(2, 2, figsize=(10, 8.5), layout="constrained", sharex=True)
     floor = 1e-17   # exact zeros drawn on the axis floor
     for col, (kernel, _) in enumerate(KERNELS):
         for row_, field, ylabel in ((0, "constant", r"mean $|\nabla 1|\, h$"),
@@ -130,6 +129,126 @@ def _disorder_figure(plt, dis, nside, path):
             ax.set_title(f"{kernel}: grad of {'A = 1' if field == 'constant' else 'A = x'}, {nside}$^2$ particles")
             ax.grid(True, which="both", alpha=0.3)
         axes[1, col].set_xlabel("disorder (max displacement / lattice spacing)")
-    axes[0, 0].legend(fontsize=7, loc="center right")
+    for ax in axes[0]:
+        ax.text(0.12, 0.1, "symmetric_1, symmetric_2: exactly 0 (drawn at 1e-17)", fontsize=8,
+                transform=ax.transAxes)
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def _conserved(sim):
+    """(t, |P - P0| / sum m|v|, |L - L0| / |L0|) after every step of a run to its end."""
+    from sphsim.simulation import diagnostics
+
+    def measure(S):
+        d = diagnostics(S, sim.forces)
+        return d["momentum_x"], d["momentum_y"], d["angular_momentum_z"]
+
+    from sphsim.verify import record
+
+    t, values = record(sim, measure)
+    scale = float(np.sum(sim.state.m * np.abs(sim.state.v).sum(axis=0)))
+    dp = np.hypot(values[:, 0] - values[0, 0], values[:, 1] - values[0, 1]) / scale
+    return t, dp, np.abs(values[:, 2] - values[0, 2]) / abs(values[0, 2])
+
+
+def collision_1977(quick, out):
+    """Off-axis collision (speed 2, impact parameter 0.4, nu = 0, viscosity, mutual gravity) with
+    the 1982 and the 1977 equations of motion: momentum and angular momentum drift."""
+    from sphsim.config import load_scene
+    from sphsim.simulation import Simulation
+    from sphsim.verify import _plt, row
+
+    sizes = ["star1.n=100", "star2.n=25", "collision.relax_time=3"] if quick else \
+        ["star1.n=400", "star2.n=100", "collision.relax_time=10"]
+    config = Path(__file__).parent / "configs" / "collide.yaml"
+    rows, curves = [], {}
+    for effect in ("pressure", "pressure_1977"):
+        started = time.perf_counter()
+        sim = Simulation(load_scene(config, sizes + [
+            f"effects=[{effect}, mutual_gravity, viscosity]", "collision.speed=2",
+            "collision.impact_parameter=0.4", "time.t_end=3", "output.every=3"]))
+        curves[effect] = _conserved(sim)
+        wall = time.perf_counter() - started
+        case = f"collision, {effect}, N = {sim.state.m.size}"
+        rows.append(row(case, "max |P - P0| / sum m|v|", curves[effect][1].max(), 0.0, wall))
+        rows.append(row(case, "max |L - L0| / |L0|", curves[effect][2].max(), 0.0, wall))
+    _drift_figure(_plt(), curves, Path(out) / "collision_1977.png")
+    return rows
+
+
+def _drift_figure(plt, curves, path):
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True, sharey=True)
+    names = dict(pressure="1982: $-\\sum m_j (P_i/\\rho_i^2 + P_j/\\rho_j^2) \\nabla W$",
+                 pressure_1977="1977: $-(1/\\rho_i) \\sum (m_j/\\rho_j) P_j \\nabla W$")
+    for effect, (t, dp, dl) in curves.items():
+        axes[0].semilogy(t[1:], np.maximum.accumulate(dp[1:]), label=names[effect])
+        axes[1].semilogy(t[1:], np.maximum.accumulate(dl[1:]), label=names[effect])
+    axes[0].set_ylabel(r"$\max_{t' < t} |P - P_0| / \sum m|v|$")
+    axes[1].set_ylabel(r"$\max_{t' < t} |L - L_0| / |L_0|$")
+    for ax, title in zip(axes, ("total momentum", "angular momentum")):
+        ax.set_xlabel("t")
+        ax.set_title(f"off-axis collision, nu = 0: {title}")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0].legend(fontsize=8, loc="center right")
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def energy_forms(quick, out):
+    """Sod tube, fixed dt and dt/2, u-form against e-form: total energy error over time, and
+    the L1 errors at t = 0.2."""
+    from sphsim.config import load_scene
+    from sphsim.plotting import shock_tube_errors
+    from sphsim.simulation import Simulation, diagnostics
+    from sphsim.verify import _plt, record, row
+
+    n_left = 200 if quick else 400
+    config = Path(__file__).parent / "configs" / "sod.yaml"
+    rows, curves = [], {}
+    for form in ("internal", "total"):
+        for dt in (0.002, 0.001):
+            started = time.perf_counter()
+            sim = Simulation(load_scene(config, [f"shock_tube.n_left={n_left}", f"energy.form={form}",
+                                                 f"time.dt={dt}", "output.every=0.2"]))
+            t, E = record(sim, lambda S: diagnostics(S, sim.forces)["total_energy"])
+            curves[form, dt] = t, np.abs(E - E[0]) / abs(E[0])
+            wall = time.perf_counter() - started
+            case = f"Sod N_left={n_left}, {'u' if form == 'internal' else 'e'}-form, dt={dt:g}"
+            rows.append(row(case, "max |E - E0| / E0", curves[form, dt][1].max(), 0.0, wall))
+            if dt == 0.001:
+                rows.append(row(case, "L1 density error", shock_tube_errors(_snapshot(sim))["density"], 0.0, wall))
+    _energy_figure(_plt(), curves, n_left, Path(out) / "energy_forms.png")
+    return rows
+
+
+def _snapshot(sim):
+    from sphsim.io import Snapshot
+
+    S = sim.state
+    return Snapshot(time=sim.time, step=sim.step, dim=sim.scene.dim, parameters=sim.parameters(),
+                    schedule={}, data={k: getattr(S, k) for k in S._fields})
+
+
+def _energy_figure(plt, curves, n_left, path):
+    fig, ax = plt.subplots(figsize=(6.4, 4), constrained_layout=True)
+    styles = {("internal", 0.002): "C0-", ("internal", 0.001): "C0--", ("total", 0.002): "C3-",
+              ("total", 0.001): "C3--"}
+    for (form, dt), (t, err) in curves.items():
+        label = f"{'u' if form == 'internal' else 'e = v$^2$/2 + u'}, dt = {dt:g}"
+        ax.semilogy(t[1:], np.maximum.accumulate(err[1:]), styles[form, dt], label=label)
+    ax.set_xlabel("t")
+    ax.set_ylabel(r"$\max_{t' < t} |E - E_0| / E_0$")
+    ax.set_title(f"Sod tube, N_left = {n_left}: energy error of the u- and e-forms")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def cases(quick):
+    """(name, callable(out) -> rows) of the lecture's cases, for sphsim.verify.cases."""
+    return [("approximation", lambda out: approximation(quick, out)),
+            ("collision_1977", lambda out: collision_1977(quick, out)),
+            ("energy_forms", lambda out: energy_forms(quick, out))]

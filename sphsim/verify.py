@@ -190,7 +190,10 @@ def shock_tube(n_left, out, knobs=None):
 
 def cases(quick, knobs=None):
     """(name, callable(out) -> rows) for every verification case at quick or full size, with the
-    accuracy knobs (kernel, h_factor, cfl, variable_h) where given."""
+    accuracy knobs (kernel, h_factor, cfl, variable_h) where given; the lecture's cases
+    (sphsim.lecture) take no knobs."""
+    from sphsim.lecture import cases as lecture_cases
+
     n1, n2, n3 = (100, 400, 500) if quick else (400, 1600, 4000)
     nm, n_sod = (100, 200) if quick else (400, 800)
     return [
@@ -201,6 +204,7 @@ def cases(quick, knobs=None):
         ("homologous_1d", lambda out: homologous(1, nm, out, 0.3, 3.0, f"1D homologous, N = {nm}", knobs)),
         ("breathing_2d", lambda out: homologous(2, n2, out, 0.5, 3.0, f"2D breathing, N = {n2}", knobs)),
         ("sod", lambda out: shock_tube(n_sod, out, knobs)),
+        *lecture_cases(quick),
     ]
 
 

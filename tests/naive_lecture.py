@@ -4,8 +4,19 @@ import numpy as np
 from naive import kernel_values, pair_geometry
 
 
+_PAIRS = {}
+
+
 def pairs(x, h, kernel, dim):
-    """W_ij (N, N) and grad_i W_ij (3, N, N), every pair."""
+    """W_ij (N, N) and grad_i W_ij (3, N, N), every pair (kept for the last positions asked)."""
+    key = (x.tobytes(), h, kernel, dim)
+    if key not in _PAIRS:
+        _PAIRS.clear()
+        _PAIRS[key] = _pairs(x, h, kernel, dim)
+    return _PAIRS[key]
+
+
+def _pairs(x, h, kernel, dim):
     dx, r = pair_geometry(x, dim)
     w, F = kernel_values(kernel, dim, r, h)
     grad = np.zeros((3,) + r.shape)
