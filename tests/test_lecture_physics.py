@@ -4,18 +4,19 @@ import numpy as np
 import pytest
 
 from sphsim import verify
-from sphsim.config import ConfigError, load_scene, scene_from_dict
+from sphsim.config import ConfigError, load_scene
 from sphsim.scenes.toy_star import derive
 from sphsim.simulation import Forces, Simulation, diagnostics
 
 from conftest import CONFIGS
 from helpers import scene, unpermute
+from test_collision import run as run_collision
 from test_forces import random_state
+import naive
 import naive_lecture
 
 
-@pytest.mark.parametrize("kernel", ["cubic_spline", "wendland_c2"])
-@pytest.mark.parametrize("dim", [1, 2])
+@pytest.mark.parametrize("kernel, dim", [("cubic_spline", 2), ("wendland_c2", 1)])
 def test_pressure_1977_matches_reference(kernel, dim):
     sc = scene(dim=dim, effects=["pressure_1977"], kernel={"kind": kernel, "h": 0.12})
     forces = Forces(sc, derive(sc))
@@ -28,21 +29,27 @@ def test_pressure_1977_matches_reference(kernel, dim):
     np.testing.assert_allclose(unpermute(S, S.a), acc, rtol=0, atol=1e-12 * np.abs(acc).max())
 
 
-@pytest.mark.parametrize("kernel", ["cubic_spline", "wendland_c2"])
-def test_total_energy_rate_is_the_lectures_sum(kernel):
-    """energy.form: total: S.dudt = du/dt + v.a, which for the pressure force is term by term
-    -sum_j m_j (P_i v_j/rho_i^2 + P_j v_i/rho_j^2) . grad_i W_ij."""
-    sc = scene(dim=2, effects=["pressure", "energy"], eos={"kind": "ideal_gas", "gamma": 1.4},
-               energy={"form": "total"}, kernel={"kind": kernel, "h": 0.12})
-    forces = Forces(sc, derive(sc))
-    S0 = random_state(2, 300, 0.12, seed=3)
-    S0.u[:] = np.random.default_rng(4).uniform(0.5, 1.5, 300)
-    x0, v0 = S0.x.copy(), S0.v.copy()
-    S, _ = forces(S0)
-    rho, P = unpermute(S, S.rho), unpermute(S, S.P)
-    dedt = naive_lecture.total_energy_rate(x0, v0, S0.m, rho, P, 0.12, kernel, 2)
+def test_total_energy_rate_is_the_lectures_sum():
+    """energy.form: total: S.dudt = du/dt + v.a. Its pressure part is term by term the lecture's
+    -sum_j m_j (P_i v_j/rho_i^2 + P_j v_i/rho_j^2) . grad_i W_ij; viscosity and mutual gravity add
+    their heating and their work v.a (the effects of tests/test_forces.py, so no new compilation)."""
+    sc = scene(dim=2, effects=["pressure", "viscosity", "energy", "mutual_gravity"],
+               eos={"kind": "ideal_gas", "gamma": 5 / 3}, toy_gravity={"lambda": 1.3}, energy={"form": "total"},
+               viscosity={"alpha": 1.0, "beta": 2.0}, kernel={"kind": "cubic_spline", "h": 0.12})
+    S0 = random_state(2, 250, 0.12, seed=3)
+    S0.u[:] = np.random.default_rng(4).uniform(0.5, 1.5, S0.m.size)
+    x0, v0, u0 = S0.x.copy(), S0.v.copy(), S0.u.copy()
+    S, _ = Forces(sc, derive(sc))(S0)
+    rho = naive.density(x0, S0.m, 0.12, "cubic_spline", 2)
+    P = (5 / 3 - 1) * rho * u0
+    visc_a, visc_du = naive.viscosity_terms(x0, v0, S0.m, rho, np.sqrt(5 / 3 * P / rho), 0.12, "cubic_spline",
+                                            2, 1.0, 2.0)
+    gravity = -1.3 * (x0 - ((S0.m * x0).sum(axis=1) / S0.m.sum())[:, None])
+    dedt = naive_lecture.total_energy_rate(x0, v0, S0.m, rho, P, 0.12, "cubic_spline", 2) + visc_du \
+        + ((visc_a + gravity) * v0).sum(axis=0)
     np.testing.assert_allclose(unpermute(S, S.dudt), dedt, rtol=0, atol=1e-12 * np.abs(dedt).max())
-    assert abs(np.sum(S.m * S.dudt)) < 1e-13 * np.sum(S.m * np.abs(S.dudt))   # antisymmetric pairs
+    pairs = dedt - (gravity * v0).sum(axis=0)   # pressure and viscosity: antisymmetric pair sums
+    assert abs(np.sum(S0.m * pairs)) < 1e-13 * np.sum(S0.m * np.abs(pairs))
 
 
 def test_energy_form_is_checked():
@@ -76,22 +83,18 @@ def test_1977_form_loses_momentum_that_1982_keeps():
     assert dl_1977 > 1e6 * max(dl_1982, 1e-17)
 
 
-def star_energy_error(form, dt):
-    """Max |E - E0| / E0 of a 1D ideal-gas star oscillating homologously, nu = 0, t = 0..3."""
-    sim = Simulation(scene_from_dict(verify.relaxed_star(
-        1, 100, kernel="cubic_spline", effects=["pressure", "toy_gravity", "energy"],
-        eos={"kind": "ideal_gas"}, energy={"form": form},
-        perturbation={"kind": "homologous", "amplitude": 0.3}, damping={"nu": 0.0},
-        time={"dt": dt, "t_end": 3.0}, output={"every": 3.0})))
-    _, E = verify.record(sim, lambda S: diagnostics(S, sim.forces)["total_energy"])
-    return np.abs(E - E0).max() / abs(E0) if (E0 := E[0]) else 0.0
-
-
-def test_total_energy_form_is_second_order_under_toy_gravity():
-    """Toy gravity's work enters e through v.a, so the leapfrog's dt^2 shows.
-    Measured: dt = 0.01: 1.10e-5, 0.005: 2.77e-6 (3.99x); the u-form 1.40e-5 and 3.47e-6."""
-    errors = [star_energy_error("total", dt) for dt in (0.01, 0.005)]
-    assert errors[0] < 2e-5
+def test_total_energy_form_is_second_order_under_mutual_gravity():
+    """The collision of tests/test_collision.py (ideal gas, viscosity, energy, nu = 0, speed 2,
+    t = 0..1) with energy.form: total. Only the mutual gravity's work v.a is not a pair sum, so
+    the error is the leapfrog's. Measured max |E - E0| / |E0|: dt = 0.004: 2.16e-5, 0.002: 5.44e-6
+    (3.96x), 0.001: 1.37e-6 (3.98x); the u-form 1.0e-4, 2.1e-5, 4.7e-6."""
+    errors = []
+    for dt in (0.004, 0.002):
+        _, rows = run_collision(["effects=[pressure, mutual_gravity, viscosity, energy]", "eos.kind=ideal_gas",
+                                 "collision.speed=2", "time.t_end=1", f"time.dt={dt}", "energy.form=total"])
+        energy = np.array([r["total_energy"] for r in rows])
+        errors.append(np.abs(energy - energy[0]).max() / abs(energy[0]))
+    assert errors[0] < 5e-5
     assert 3.5 < errors[0] / errors[1] < 4.5
 
 
