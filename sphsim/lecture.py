@@ -90,6 +90,8 @@ def approximation(quick, out):
         order = math.log(e[-2] / e[-1]) / math.log(h[-2] / h[-1])
         case = f"lattice, {kernel}, h = {h_factor:g} dx"
         rows.append(row(case, "order of <A> error in h", order, 2.0, wall))
+        rows.append(row(case, f"<A> error, h = {h[-1]:.3g}", e[-1], 0.0, wall))
+        rows.append(row(case, f"grad A error, h = {h[-1]:.3g}", lat[kernel]["gradient"]["direct"][-1], 0.0, wall))
         rows.append(row(case, "grad x error (any form)", lat[kernel]["linear"][-1], 0.0, wall))
         at = DISORDERS.index(0.2)
         for form in ap.GRADIENT_FORMS:
@@ -185,8 +187,8 @@ def _drift_figure(plt, curves, path):
     for effect, (t, dp, dl) in curves.items():
         axes[0].semilogy(t[1:], np.maximum.accumulate(dp[1:]), label=names[effect])
         axes[1].semilogy(t[1:], np.maximum.accumulate(dl[1:]), label=names[effect])
-    axes[0].set_ylabel(r"$\max_{t' < t} |P - P_0| / \sum m|v|$")
-    axes[1].set_ylabel(r"$\max_{t' < t} |L - L_0| / |L_0|$")
+    axes[0].set_ylabel(r"$|P - P_0| / \sum m|v|$, largest so far")
+    axes[1].set_ylabel(r"$|L - L_0| / |L_0|$, largest so far")
     for ax, title in zip(axes, ("total momentum", "angular momentum")):
         ax.set_xlabel("t")
         ax.set_title(f"off-axis collision, nu = 0: {title}")
@@ -239,7 +241,7 @@ def _energy_figure(plt, curves, n_left, path):
         label = f"{'u' if form == 'internal' else 'e = v$^2$/2 + u'}, dt = {dt:g}"
         ax.semilogy(t[1:], np.maximum.accumulate(err[1:]), styles[form, dt], label=label)
     ax.set_xlabel("t")
-    ax.set_ylabel(r"$\max_{t' < t} |E - E_0| / E_0$")
+    ax.set_ylabel(r"$|E - E_0| / E_0$, largest so far")
     ax.set_title(f"Sod tube, N_left = {n_left}: energy error of the u- and e-forms")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
