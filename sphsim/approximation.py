@@ -71,8 +71,9 @@ def _count_pairs(x, cell_of, rows, cut2):
 @jit_term   # takes the kernel as an argument, which numba's disk cache cannot key on
 def _fill_pairs(x, cell_of, rows, cut2, start, kernel, hinv, wnorm, gnorm):
     total = start[-1]
-    pi, pj = np.empty(total, dtype=np.int64), np.empty(total, dtype=np.int64)
-    w, grad = np.empty(total), np.zeros((3, total))
+    # zeros: should rounding ever count a pair the fill does not take, its slot adds nothing
+    pi, pj = np.zeros(total, dtype=np.int64), np.zeros(total, dtype=np.int64)
+    w, grad = np.zeros(total), np.zeros((3, total))
     for i in range(x.shape[1]):
         p = start[i]
         c = cell_of[i]
