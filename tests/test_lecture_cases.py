@@ -21,3 +21,17 @@ def test_verify_knows_the_lecture_cases():
     result = CliRunner().invoke(main, ["verify", "--case", "nope"])
     assert result.exit_code == 2
     assert all(name in result.output for name in ("approximation", "collision_1977", "energy_forms"))
+
+
+def test_approximation_case_rows_and_figures(tmp_path):
+    """Quick size. Measured: order 1.98 (cubic) and 1.98 (Gaussian); at 20% disorder on 32^2
+    the difference forms 0.05-0.09 against 0.8-2.9 for the other three."""
+    from sphsim.lecture import approximation
+
+    rows = approximation(True, tmp_path)
+    orders = [r["sph"] for r in rows if r["quantity"] == "order of <A> error in h"]
+    assert len(orders) == 2 and all(1.9 < p < 2.1 for p in orders)
+    for kernel in ("cubic_spline", "gaussian"):
+        err = {r["quantity"]: r["sph"] for r in rows if r["case"] == f"grad x, 20% disorder, {kernel}"}
+        assert max(err["symmetric_1"], err["symmetric_2"]) < 0.1 * min(err["direct"], err["symmetric_3"])
+    assert (tmp_path / "approximation_h.png").is_file() and (tmp_path / "approximation_disorder.png").is_file()
