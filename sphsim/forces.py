@@ -27,6 +27,7 @@ class Forces:
         self.evolves_u = any(getattr(mod, "EVOLVES_U", False) for mod in effects)
         # energy.form: total: the integrator evolves e = v^2/2 + u, and S.dudt carries de/dt.
         self.evolves_e = self.evolves_u and scene.energy.form == "total"
+        self._add_work = physics.effect_module("energy").add_work if self.evolves_e else None
         eos_name = scene.eos.kind if self.needs_eos else None
         self.module = load_scheme_module(scene.kernel.kind, scene.dim, scene.effects, eos_name)
         self.params = [mod.params(scene, derived) for mod in effects]
@@ -60,7 +61,7 @@ class Forces:
             self.params[n] = prepare(S, self.params[n])
         self.module.accelerations(S, *geometry, *self.params)
         if self.evolves_e:
-            physics.effect_module("energy").add_work(S)
+            self._add_work(S)
         self.timings["force"] += perf_counter() - t0
         self.last_cells = cells
         return S, cells.order
