@@ -3,6 +3,7 @@
 Bad input exits with status 2 and one line naming what is wrong; a run that fails numerically
 exits with status 1 and keeps every snapshot it wrote.
 """
+import contextlib
 import sys
 import time
 from pathlib import Path
@@ -92,7 +93,7 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
         for n, name in enumerate(RELAXED_FILES, start=1):
             if not (folder / name).is_file():
                 raise InputError(f"--from: {folder} has no {name} (give the folder of a collide run)")
-            sets.append(f"star{n}.relaxed={folder / name}")
+            sets.append((f"star{n}.relaxed", str(folder / name)))   # a path: literal, not YAML
     _run_scene(bundled_config("collide.yaml"), sets + list(overrides), output, threads, overwrite,
                no_plot, not no_movie, resume_dir)
 
@@ -191,24 +192,51 @@ def bundled_config(name):
 
 
 def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, resume_dir=None):
-    from sphsim.simulation import RunInterrupted, SimulationError
+    from sphsim.interrupts import StopSignals
 
+    signals = StopSignals()   # before any work: a signal at any moment ends in one line, exit 130
+    try:
+        _run_scene_guarded(signals, config, overrides, output, threads, overwrite, no_plot, movie,
+                           resume_dir)
+    except KeyboardInterrupt:
+        raise Interrupted("interrupted before the first step; nothing was written") from None
+    finally:
+        signals.restore()
+
+
+def _run_scene_guarded(signals, config, overrides, output, threads, overwrite, no_plot, movie, resume_dir):
     if resume_dir is not None:
         output = resume_dir
     scene = _load(config, overrides, output, threads)
     out = Path(scene.output.dir)
-    start = None
-    if resume_dir is not None:
-        start = _checkpoint(out, scene)
+    with _locked(out):   # held from the "already holds a run" check to the last file written
+        start = None
+        if resume_dir is not None:
+            start = _checkpoint(out, scene)
+            if start is None:
+                click.echo(f"the run in {out} is already complete (t = {scene.time.t_end:g})")
+                return
+        sim = _simulation(scene, start)
+        if signals.pending:
+            raise KeyboardInterrupt
         if start is None:
-            click.echo(f"the run in {out} is already complete (t = {scene.time.t_end:g})")
-            return
-    sim = _simulation(scene, start)
-    if start is None:
-        _check_output_dir(out, overwrite)
-    stop, restore = _stop_on_signals()
+            _check_output_dir(out, overwrite)
+        signals.defer()
+        summary = _run_checked(sim, out, signals.stop)
+        if signals.pending:
+            raise Interrupted(f"interrupted after the last step; the run in {out} is complete "
+                              "(figure not drawn)")
+        _report(sim, out, summary, no_plot)
+        if movie:
+            click.echo(f"movie:       {_movie(out)}")
+
+
+def _run_checked(sim, out, stop):
+    """Run, turning every way a run can end early into one line and its exit status."""
+    from sphsim.simulation import RunInterrupted, SimulationError
+
     try:
-        summary = _run_with_progress(sim, out, stop)
+        return _run_with_progress(sim, out, stop)
     except SimulationError as err:
         raise RunFailed(f"{err}. Failed state: {out}/failed_step_{sim.step:06d}.h5; last good snapshot "
                         f"(t = {sim.last_snapshot_time:.6g}) kept in {out}") from None
@@ -217,30 +245,38 @@ def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, re
     except MemoryError:
         raise RunFailed(f"out of memory at step {sim.step}, t = {sim.time:.6g}; snapshots up to "
                         f"t = {sim.last_snapshot_time:.6g} kept in {out}") from None
+    except OSError as err:   # disk full, folder removed or made read-only mid-run
+        raise RunFailed(f"{describe_os_error(err, out)} at step {sim.step}, t = {sim.time:.6g}; "
+                        f"snapshots up to t = {sim.last_snapshot_time:.6g} kept in {out}") from None
+
+
+def describe_os_error(err, default_path):
+    """'cannot write PATH (cause)' from an OSError, whichever layer (h5py, csv, os) raised it."""
+    path = getattr(err, "filename", None) or default_path
+    cause = err.strerror or " ".join(str(err).split()) or err.__class__.__name__
+    return f"cannot write {path} ({cause})"
+
+
+@contextlib.contextmanager
+def _locked(out):
+    from sphsim.lock import FolderLock, FolderLocked
+
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output.dir: {out} exists and is not a folder")
+    try:
+        lock = FolderLock(out).acquire()
+    except FolderLocked as err:
+        raise InputError(f"output.dir: {err}") from None
+    except OSError as err:
+        raise InputError(f"output.dir: cannot write to {out} ({err.strerror})") from None
+    try:
+        yield lock
     finally:
-        restore()
-    _report(sim, out, summary, no_plot)
-    if movie:
-        click.echo(f"movie:       {_movie(out)}")
+        lock.release()
 
 
 class Interrupted(OneLineError):
     exit_code = 130
-
-
-def _stop_on_signals():
-    """(stop, restore): SIGINT and SIGTERM only raise a flag that the run checks after each step."""
-    import signal
-
-    caught = []
-    previous = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum))
-                for sig in (signal.SIGINT, signal.SIGTERM)}
-
-    def restore():
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-
-    return (lambda: bool(caught)), restore
 
 
 def _checkpoint(out, scene):
@@ -280,7 +316,7 @@ def _load(config, overrides, output, threads):
     """The validated scene (with --output and --threads applied), before anything is written."""
     config = resolve_config(config)
     if output is not None:
-        overrides = tuple(overrides) + (f"output.dir={output}",)
+        overrides = tuple(overrides) + (("output.dir", str(output)),)   # literal, not YAML
     try:
         scene = load_scene(config, overrides)
     except ConfigError as err:

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import yaml
 
+from sphsim.bounds import MAX_FILE_BYTES, InputTooLarge, load_yaml, short
+
 AUTO = "auto"
 
 
@@ -282,23 +284,28 @@ def _coerce(path, raw, meta):
         value = coerce(raw)
     except (TypeError, ValueError) as err:
         detail = str(err) if isinstance(err, ValueError) and str(err) and "could not" not in str(err) \
-            else f"expected {_TYPE_NAMES[coerce]}, got {raw!r}"
+            else f"expected {_TYPE_NAMES[coerce]}, got {short(raw)}"
         raise ConfigError(f"{path}: {detail}") from None
     problem = check(value) if check else None
     if problem:
-        raise ConfigError(f"{path}: {problem} (got {raw!r})")
+        raise ConfigError(f"{path}: {problem} (got {short(raw)})")
     return value
 
 
 def parse_override(text):
-    """'a.b=value' -> (['a', 'b'], value parsed as YAML)."""
+    """'a.b=value' -> (['a', 'b'], value parsed as YAML, no aliases); a (key, value) pair is
+    taken literally (paths from the command line: '#', ':' or '@' in them are not YAML)."""
+    if isinstance(text, tuple):
+        return text[0].split("."), text[1]
     key, sep, raw = text.partition("=")
     if not sep or not key.strip():
-        raise ConfigError(f"--set {text!r}: expected KEY=VALUE, e.g. particles.n=2000")
+        raise ConfigError(f"--set {short(text)}: expected KEY=VALUE, e.g. particles.n=2000")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
+        value = load_yaml(raw, aliases=False) if raw.strip() else ""
+    except InputTooLarge as err:
+        raise ConfigError(f"{key.strip()}: value {short(raw)} refused: {err}") from None
     except yaml.YAMLError:
-        raise ConfigError(f"{key.strip()}: cannot parse value {raw!r}") from None
+        raise ConfigError(f"{key.strip()}: cannot parse value {short(raw)}") from None
     return key.strip().split("."), value
 
 
@@ -333,19 +340,25 @@ def find_file(name, folder, what, listing, base=Path(".")):
 
 
 def read_yaml(path):
-    """The raw scene dict of a YAML file."""
+    """The raw scene dict of a YAML file (bounded: sphsim.bounds); an empty file is refused."""
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: no such config file")
     try:
-        data = yaml.safe_load(path.read_text())
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise InputTooLarge(f"larger than {MAX_FILE_BYTES >> 20} MiB")
+        data = load_yaml(path.read_text())
+    except InputTooLarge as err:
+        raise ConfigError(f"{path}: refused: {err}") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark else ""
         raise ConfigError(f"{path}: not valid YAML{where}") from None
     except (OSError, UnicodeDecodeError) as err:
         raise ConfigError(f"{path}: cannot read ({err.__class__.__name__})") from None
-    return {} if data is None else data
+    if data is None:   # an empty file (or only comments) would run on built-in defaults unseen
+        raise ConfigError(f"{path}: empty file (no keys); write at least 'scene: toy_star'")
+    return data
 
 
 def scene_from_dict(data):
@@ -416,7 +429,7 @@ def _check_name(path, name, registry):
     if name not in registry:
         guess = suggest(name, list(registry))
         hint = f"; did you mean '{guess}'?" if guess else ""
-        raise ConfigError(f"{path}: unknown name {name!r}{hint} (known: {', '.join(registry)})")
+        raise ConfigError(f"{path}: unknown name {short(name)}{hint} (known: {', '.join(registry)})")
 
 
 def flatten(obj, prefix="", skip=()):

@@ -41,17 +41,27 @@ def execute(scene_data, overrides, folder, record, threads=1):
     from sphsim.config import scene_with_overrides
     from sphsim.simulation import Simulation, check_memory
 
+    from sphsim.lock import FolderLock
+
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-    shutil.rmtree(folder, ignore_errors=True)   # what an interrupted attempt left: start clean
     started = time.perf_counter()
     try:
-        scene = scene_with_overrides(scene_data, [*overrides, f"output.dir={folder}"])
-        check_memory(scene)
-        Simulation(scene).run(folder)
-        wall = time.perf_counter() - started
-        return {**quantities.measure(record, folder, wall), "status": "ok", "wall_s": wall}
+        # One writer per run folder (a retried task whose first worker still runs is refused)
+        with FolderLock(folder) as lock:
+            _clear(folder, keep=lock.path.name)   # what an interrupted attempt left: start clean
+            scene = scene_with_overrides(scene_data, [*overrides, ("output.dir", str(folder))])  # literal
+            check_memory(scene)
+            Simulation(scene).run(folder)
+            wall = time.perf_counter() - started
+            return {**quantities.measure(record, folder, wall), "status": "ok", "wall_s": wall}
     except Exception as err:  # noqa: BLE001 -- recorded, never raised: one run must not stop the sweep
         return {"status": "failed", "wall_s": time.perf_counter() - started, "error": one_line(err)}
+
+
+def _clear(folder, keep):
+    for child in Path(folder).iterdir():
+        if child.name != keep:
+            shutil.rmtree(child) if child.is_dir() and not child.is_symlink() else child.unlink()
 
 
 def local_cores():

@@ -8,6 +8,7 @@ what `sphsim run SCENE --set ...` would be given.
 import hashlib
 import itertools
 import json
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,12 +16,16 @@ from pathlib import Path
 import numpy as np
 
 from sphsim import quantities
+from sphsim.bounds import short
 from sphsim.config import ConfigError, find_file, flatten, read_yaml, scene_with_overrides, suggest
 
 TOP_KEYS = ("scene", "set", "vary", "combine", "repeats", "seed_key", "record", "plot")
 RANGE_KEYS = ("start", "stop", "num", "log")
 PLOT_KEYS = ("x", "group", "pareto")
 COMBINE = ("product", "zip")
+# A sweep is refused above this many runs, before any point is built: validating a point takes
+# ~0.5 ms, so the cap is checked in seconds, and 10^4 runs is days of a 2-core machine.
+MAX_POINTS = 10_000
 # The keys that seed each scene's random placement; a repeat adds its index to each.
 SEED_KEYS = {"toy_star": ("particles.seed",), "collision": ("star1.seed", "star2.seed")}
 
@@ -152,7 +157,7 @@ def _block(where, data, combine):
         raise SweepError(f"{where}: expected a mapping of dotted keys to lists of values")
     combine = data.get("combine", combine)
     if combine not in COMBINE:
-        raise SweepError(f"{where}.combine: must be product or zip (got {combine!r})")
+        raise SweepError(f"{where}.combine: must be product or zip (got {short(combine)})")
     params = tuple((str(k), _values(f"vary {k}", v)) for k, v in data.items() if k != "combine")
     if not params:
         raise SweepError(f"{where}: no parameters to vary")
@@ -174,8 +179,10 @@ def _values(where, value):
     _known_keys(f"{where}.", value, RANGE_KEYS)
     start, stop = (_number(f"{where}.{k}", value.get(k)) for k in ("start", "stop"))
     num, log = _count(f"{where}.num", value.get("num")), value.get("log", False)
+    if num > MAX_POINTS:
+        raise SweepError(f"{where}.num: {num} values; a sweep runs at most {MAX_POINTS} points")
     if log is not True and log is not False:
-        raise SweepError(f"{where}.log: must be true or false (got {log!r})")
+        raise SweepError(f"{where}.log: must be true or false (got {short(log)})")
     if log and (start <= 0 or stop <= 0):
         raise SweepError(f"{where}: a log range needs start and stop > 0")
     grid = (np.geomspace if log else np.linspace)(start, stop, num)
@@ -196,19 +203,19 @@ def _known_keys(prefix, data, known):
 
 def _text(where, value):
     if not isinstance(value, str) or not value:
-        raise SweepError(f"{where}: expected a name, got {value!r}")
+        raise SweepError(f"{where}: expected a name, got {short(value)}")
     return value
 
 
 def _number(where, value):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise SweepError(f"{where}: expected a number, got {value!r}")
+        raise SweepError(f"{where}: expected a number, got {short(value)}")
     return value
 
 
 def _count(where, value):
     if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise SweepError(f"{where}: expected an integer >= 1, got {value!r}")
+        raise SweepError(f"{where}: expected an integer >= 1, got {short(value)}")
     return value
 
 
@@ -241,6 +248,7 @@ def points(sweep):
     for key in sweep.seed_keys:
         if not isinstance(base.get(key), int) or isinstance(base.get(key), bool):
             raise SweepError(f"seed_key: {key} is not an integer key of scene '{base['scene']}'")
+    _check_size(sweep)
     combos = {json.dumps(c): c for b in sweep.blocks for c in b.combos()}   # union: once each
     combos = list(combos.values()) or [()]
     out = []
@@ -253,6 +261,16 @@ def points(sweep):
         seed = resolved[sweep.seed_keys[0]] if sweep.seed_keys else None
         out.append(_point(data, sets, values, seed, repeat if seeds else None, particles))
     return out
+
+
+def _check_size(sweep):
+    """Refuse a grid above MAX_POINTS from the block sizes alone, before building any of it."""
+    sizes = [math.prod(len(v) for _, v in b.params) if b.combine == "product" else len(b.params[0][1])
+             for b in sweep.blocks]
+    total = max(1, sum(sizes)) * sweep.repeats   # an upper bound: blocks may share points
+    if total > MAX_POINTS:
+        raise SweepError(f"vary: up to {total:.4g} runs ({' + '.join(map(str, sizes)) or 1} points x "
+                         f"{sweep.repeats} repeats); a sweep runs at most {MAX_POINTS}")
 
 
 def _resolve(data, sets, where, count=False):

@@ -1,0 +1,141 @@
+"""Issue 14: no run ever loses or mixes data. Literal paths, one writer per folder, bounded input,
+checked files, I/O faults as one line, numeric snapshot order, signals before any work."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from click.testing import CliRunner
+
+from sphsim.cli import main
+from sphsim.lock import FolderLock, FolderLocked
+
+from conftest import CONFIGS
+
+COLLAPSE = str(CONFIGS / "collapse.yaml")
+TINY = ["--set", "particles.n=40", "--set", "time.t_end=0.08", "--set", "output.every=0.04", "--no-plot"]
+LONG = ["--set", "particles.n=400", "--set", "time.t_end=64", "--set", "output.every=0.5", "--no-plot"]
+
+
+def invoke(*args):
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def one_line_error(result, code=2):
+    assert result.exit_code == code, (result.exit_code, result.output)
+    assert "Traceback" not in result.output
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), result.output
+    return lines[0]
+
+
+def cli(*args, **kwargs):
+    return subprocess.Popen([sys.executable, "-m", "sphsim.cli", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def wait_for(path, timeout=60):
+    deadline = time.time() + timeout
+    while not path.exists():
+        assert time.time() < deadline, f"{path} never appeared"
+        time.sleep(0.02)
+
+
+# -- 1. paths from the command line are taken literally ----------------------------------------
+
+NAMES = ["run #2", "a: b", "@x", "2024", "2024-01-01", "yes", "with space", "ünïcødé ✓", "[x]", "*a"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_output_and_resume_paths_are_literal(tmp_path, name):
+    out = tmp_path / name
+    result = invoke("run", COLLAPSE, *TINY, "-o", out)
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in out.glob("snapshot_*.h5")) == ["snapshot_0000.h5", "snapshot_0001.h5",
+                                                                 "snapshot_0002.h5"]
+    assert [p.name for p in tmp_path.iterdir()] == [name]   # nothing written beside it
+    resumed = invoke("run", COLLAPSE, *TINY, "--resume", out)
+    assert resumed.exit_code == 0 and "already complete" in resumed.output, resumed.output
+
+
+def test_overwrite_of_a_hash_name_leaves_the_prefix_folder_alone(tmp_path):
+    first = tmp_path / "run"
+    assert invoke("run", COLLAPSE, *TINY, "-o", first).exit_code == 0
+    before = {p.name: p.read_bytes() for p in first.iterdir()}
+    assert invoke("run", COLLAPSE, *TINY, "--overwrite", "-o", tmp_path / "run #3").exit_code == 0
+    assert {p.name: p.read_bytes() for p in first.iterdir()} == before
+    assert (tmp_path / "run #3" / "snapshot_0002.h5").is_file()
+
+
+def test_collide_from_takes_the_folder_literally(tmp_path):
+    from sphsim.config import apply_overrides
+
+    # what `collide --from` and the sweep runner pass: a (key, value) pair is never YAML
+    data = apply_overrides({}, [("star1.relaxed", "a #b/relaxed_star1.h5"), ("output.dir", "yes")])
+    assert data == {"star1": {"relaxed": "a #b/relaxed_star1.h5"}, "output": {"dir": "yes"}}
+
+
+# -- 2. one writer per output folder -------------------------------------------------------------
+
+def test_a_folder_lock_refuses_a_second_holder_and_names_the_first(tmp_path):
+    with FolderLock(tmp_path / "run"):
+        with pytest.raises(FolderLocked, match=rf"in use by another run \(pid {os.getpid()} on "):
+            FolderLock(tmp_path / "run").acquire()
+    assert not (tmp_path / "run").exists(), "an empty folder the lock made is removed again"
+    with FolderLock(tmp_path / "run"):   # free again once released
+        pass
+
+
+def test_a_lock_left_by_a_killed_process_is_stale(tmp_path):
+    code = ("import sys, time; from sphsim.lock import FolderLock; FolderLock(sys.argv[1]).acquire(); "
+            "print('locked', flush=True); time.sleep(60)")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "locked"
+    with pytest.raises(FolderLocked, match=f"pid {proc.pid} "):
+        FolderLock(tmp_path).acquire()
+    proc.kill()
+    proc.wait()
+    lock = FolderLock(tmp_path).acquire()   # the dead holder's lock is recognised as stale
+    assert f"pid {proc.pid} " in lock.stale
+    lock.release()
+
+
+def test_two_runs_into_one_folder_the_second_is_refused(tmp_path):
+    out = tmp_path / "run"
+    first = cli("run", COLLAPSE, *LONG, "-o", out)
+    try:
+        wait_for(out / "snapshot_0002.h5")
+        second = cli("run", COLLAPSE, *TINY, "--overwrite", "-o", out)
+        assert second.wait() == 2
+        message = second.stderr.read().strip()
+        assert message.startswith("Error: output.dir: ") and f"pid {first.pid} on " in message, message
+        assert len(message.splitlines()) == 1
+        resume = cli("run", COLLAPSE, *LONG, "--resume", out)
+        assert resume.wait() == 2 and f"pid {first.pid}" in resume.stderr.read()
+    finally:
+        first.kill()
+        first.wait()
+    # the first run's files are all its own: every snapshot has its N
+    import h5py
+
+    for path in out.glob("snapshot_*.h5"):
+        with h5py.File(path) as f:
+            assert f["PartType0/Masses"].shape == (400,), path
+
+
+def test_sweep_run_folders_are_locked_and_literal(tmp_path):
+    from sphsim.config import read_yaml
+    from sphsim.sweep.runner import execute
+
+    data = read_yaml(COLLAPSE)
+    sets = ["particles.n=40", "time.t_end=0.08", "output.every=0.04"]
+    folder = tmp_path / "sweep #1: yes" / "runs" / "n=40"
+    folder.parent.mkdir(parents=True)
+    with FolderLock(folder):
+        busy = execute(data, sets, str(folder), ["final"])
+    assert busy["status"] == "failed" and "in use by another run" in busy["error"], busy
+    done = execute(data, sets, str(folder), ["final"])
+    assert done["status"] == "ok", done
+    assert (folder / "snapshot_0002.h5").is_file() and not (folder / ".sphsim.lock").exists()
