@@ -139,3 +139,62 @@ def test_sweep_run_folders_are_locked_and_literal(tmp_path):
     done = execute(data, sets, str(folder), ["final"])
     assert done["status"] == "ok", done
     assert (folder / "snapshot_0002.h5").is_file() and not (folder / ".sphsim.lock").exists()
+
+
+# -- 3. bounded input ------------------------------------------------------------------------------
+
+LAUGHS = "[" + ", ".join(f"&{c} [" + ", ".join([f"*{p}" if p else "lol"] * 9) + "]"
+                         for c, p in zip("abcdefghi", [None] + list("abcdefgh"))) + "]"
+
+
+def test_set_value_with_aliases_is_refused_at_once_with_a_short_message(tmp_path):
+    started = time.perf_counter()
+    line = one_line_error(invoke("run", COLLAPSE, "--set", f"particles.n={LAUGHS}", "-o", tmp_path / "o"))
+    assert time.perf_counter() - started < 5
+    assert "particles.n" in line and "aliases" in line and len(line) < 200, line
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_billion_laughs_scene_file_is_refused_in_bounded_time(tmp_path):
+    config = tmp_path / "bomb.yaml"
+    config.write_text(f"scene: toy_star\nparticles:\n  n: {LAUGHS}\n")
+    started = time.perf_counter()
+    line = one_line_error(invoke("run", config, "-o", tmp_path / "o"))
+    assert time.perf_counter() - started < 5
+    assert str(config) in line and "nodes once aliases are expanded" in line, line
+
+
+def test_deep_nesting_and_huge_files_are_refused_naming_the_file(tmp_path):
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("particles: " + "[" * 600 + "]" * 600 + "\n")
+    assert "nested more than" in one_line_error(invoke("run", deep, "-o", tmp_path / "o"))
+    big = tmp_path / "big.yaml"
+    big.write_text("scene: toy_star\n" + "# padding\n" * 200_000)
+    assert f"{big}: refused: larger than 1 MiB" in one_line_error(invoke("run", big, "-o", tmp_path / "o"))
+
+
+def test_a_long_bad_value_is_cut_in_the_message(tmp_path):
+    line = one_line_error(invoke("run", COLLAPSE, "--set", "particles.n=[" + "1, " * 5000 + "1]",
+                                 "-o", tmp_path / "o"))
+    assert line.startswith("Error: particles.n: expected an integer") and len(line) < 200, line
+
+
+def test_an_empty_scene_file_is_refused_naming_it(tmp_path):
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("# nothing here\n")
+    line = one_line_error(invoke("run", empty, "-o", tmp_path / "o"))
+    assert f"{empty}: empty file" in line
+
+
+@pytest.mark.parametrize("vary, message", [
+    ("{particles.n: {start: 10, stop: 100, num: 1000000000000}}", "a sweep runs at most 10000 points"),
+    ("{particles.n: {start: 10, stop: 100, num: 1000}, kernel.h_factor: {start: 1.0, stop: 2.0, num: 1000}}",
+     "up to 9.1e+04 runs"),
+])
+def test_oversized_sweeps_are_refused_in_seconds(tmp_path, vary, message):
+    sweep = tmp_path / "big.yaml"
+    sweep.write_text(f"scene: {COLLAPSE}\nvary: {vary}\n")
+    started = time.perf_counter()
+    line = one_line_error(invoke("sweep", sweep, "-o", tmp_path / "s"))
+    assert time.perf_counter() - started < 5 and message in line, line
+    assert not (tmp_path / "s").exists()
