@@ -176,6 +176,8 @@ def _movie(directory, output=None, fps=12):
     from sphsim.io import SnapshotError
     from sphsim.movie import MovieError, make_movie, snapshot_files
 
+    if not Path(directory).is_dir():
+        raise InputError(f"{directory}: no such folder")
     if not snapshot_files(directory):
         raise InputError(f"{directory}: no snapshot_*.h5 files to make a movie of")
     try:
@@ -281,19 +283,22 @@ class Interrupted(OneLineError):
 
 def _checkpoint(out, scene):
     """The snapshot (or restart file) to resume the run in `out` from; None if it is complete."""
-    from sphsim.io import SnapshotError, read_snapshot
+    from sphsim.integrity import newest_intact, snapshot_files
+    from sphsim.io import SnapshotError
     from sphsim.simulation import RESTART_FILE, resolved_parameters
 
-    snaps = sorted(out.glob(SNAPSHOT_GLOB)) if out.is_dir() else []
+    snaps = snapshot_files(out) if out.is_dir() else []
     if not snaps:
         raise InputError(f"--resume: {out} holds no run (no {SNAPSHOT_GLOB})")
-    candidates = [snaps[-1]] + ([out / RESTART_FILE] if (out / RESTART_FILE).is_file() else [])
+    restart = out / RESTART_FILE
     try:
-        snap = max((read_snapshot(p) for p in candidates), key=lambda s: s.step)
+        path, snap, skipped = newest_intact(snaps, [restart] if restart.is_file() else [])
     except SnapshotError as err:
         raise InputError(f"--resume: {err}") from None
+    for message in skipped:
+        click.echo(f"Warning: --resume: {message}; resuming from {path.name} (t = {snap.time:.6g})", err=True)
     if not {"segment", "segment_start", "steps_in_segment", "next_snapshot"} <= set(snap.schedule):
-        raise InputError(f"--resume: {candidates[0]} has no run schedule (not written by sphsim run)")
+        raise InputError(f"--resume: {path} has no run schedule (not written by sphsim run)")
     ours = resolved_parameters(scene)
     for key in sorted(set(ours) | set(snap.parameters)):
         if key != "output.dir" and ours.get(key) != snap.parameters.get(key):
@@ -351,7 +356,7 @@ def _simulation(scene, start=None):
 def _check_output_dir(out, overwrite):
     if out.exists() and not out.is_dir():
         raise InputError(f"output.dir: {out} exists and is not a folder")
-    old = sorted(out.glob(SNAPSHOT_GLOB)) if out.is_dir() else []
+    old = list(out.glob(SNAPSHOT_GLOB)) if out.is_dir() else []
     if old and not overwrite:
         raise InputError(f"output.dir: {out} already holds a run ({len(old)} snapshots); "
                          "pass --resume to continue it, --overwrite to replace it, or another --output")
@@ -437,8 +442,11 @@ def plot(snapshot, output):
 @click.argument("snapshot", type=click.Path(dir_okay=False))
 def info(snapshot):
     """Print time, particle count, dimension and the stored parameters of SNAPSHOT.h5."""
-    snap = _read(snapshot)
+    from sphsim.integrity import integrity_line
+
+    snap = _read(snapshot)   # every dataset read: Fletcher32 and the attributes' digest verified
     click.echo(f"file:       {snapshot}")
+    click.echo(f"integrity:  {integrity_line(snapshot, snap)}")
     click.echo(f"time:       {snap.time:.10g}")
     click.echo(f"step:       {snap.step}")
     click.echo(f"particles:  {snap.n}")

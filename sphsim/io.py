@@ -8,6 +8,8 @@
              Pressure, SmoothingLength, InternalEnergy, ParticleIDs
 /Parameters  attributes: the fully resolved scene, dotted keys, derived values included.
 A snapshot is written to a temporary name and renamed, so a reader never sees half a file.
+Datasets carry the Fletcher32 filter and /Header a digest of the attributes (sphsim.integrity),
+both verified on every read; any read or write fault is one line naming the file.
 """
 import os
 from dataclasses import dataclass
@@ -15,6 +17,8 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+
+from sphsim import integrity
 
 FIELDS = {   # dataset name -> (Particles attribute, is a vector)
     "Coordinates": ("x", True),
@@ -38,6 +42,10 @@ RESTART_FIELDS = {
 
 class SnapshotError(ValueError):
     """A snapshot file that cannot be read; the message names the file and what is wrong."""
+
+
+class SnapshotWriteError(OSError):
+    """A snapshot that could not be written (nothing is left half-written): OSError(errno, cause, path)."""
 
 
 @dataclass(frozen=True)
@@ -74,19 +82,25 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
             gas = f.create_group("PartType0")
             for name, (attr, vector) in FIELDS.items():
                 arr = getattr(S, attr)
-                gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr)
+                gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr, fletcher32=True)
             for name, attr in RESTART_FIELDS.items():
-                gas.create_dataset(name, data=getattr(S, attr))
+                gas.create_dataset(name, data=getattr(S, attr), fletcher32=True)
             params = f.create_group("Parameters")
             for key, value in parameters.items():
                 params.attrs[key] = _attr_value(value)
+            integrity.seal(f)
             f.flush()
         with open(tmp, "rb") as handle:
             os.fsync(handle.fileno())
         os.replace(tmp, path)
+    except Exception as err:  # noqa: BLE001 -- disk full, folder gone: h5py raises OSError or RuntimeError
+        cause = getattr(err, "strerror", None) or " ".join(str(err).split())[:160] or err.__class__.__name__
+        raise SnapshotWriteError(getattr(err, "errno", None) or 0, cause, str(path)) from None
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
 
 
 def _write_header(f, S, time, step, dim):
@@ -134,8 +148,8 @@ def read_snapshot(path):
             return _read(f, path)
     except SnapshotError:
         raise
-    except (OSError, KeyError, ValueError, TypeError) as err:
-        raise SnapshotError(f"{path}: not a readable sphsim snapshot ({err.__class__.__name__})") from None
+    except Exception as err:  # noqa: BLE001 -- damaged metadata raises anything (RuntimeError, ...)
+        raise SnapshotError(integrity.describe_read_error(path, err)) from None
 
 
 def _read(f, path):
@@ -143,6 +157,9 @@ def _read(f, path):
         if group not in f:
             raise SnapshotError(f"{path}: missing group /{group}")
     header, gas = f["Header"].attrs, f["PartType0"]
+    damaged = integrity.verify_attributes(f)
+    if damaged:
+        raise SnapshotError(f"{path}: damaged: {damaged}")
     for key in ("Time", "Dimension"):
         if key not in header:
             raise SnapshotError(f"{path}: /Header has no attribute {key}")

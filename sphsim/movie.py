@@ -22,7 +22,9 @@ class MovieError(ValueError):
 
 
 def snapshot_files(directory):
-    return sorted(Path(directory).glob("snapshot_*.h5"))
+    from sphsim.integrity import snapshot_files
+
+    return snapshot_files(directory)   # by number: snapshot_10000 after snapshot_9999
 
 
 def _frames(paths, max_frames):

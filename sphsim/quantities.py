@@ -42,9 +42,10 @@ class RunFolder:
 
     @cached_property
     def snapshots(self):
+        from sphsim.integrity import snapshot_files
         from sphsim.io import read_snapshot
 
-        return [read_snapshot(p) for p in sorted(self.folder.glob("snapshot_*.h5"))]
+        return [read_snapshot(p) for p in snapshot_files(self.folder)]   # by number, not as text
 
     @property
     def final(self):

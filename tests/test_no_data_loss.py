@@ -6,6 +6,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -198,3 +199,122 @@ def test_oversized_sweeps_are_refused_in_seconds(tmp_path, vary, message):
     line = one_line_error(invoke("sweep", sweep, "-o", tmp_path / "s"))
     assert time.perf_counter() - started < 5 and message in line, line
     assert not (tmp_path / "s").exists()
+
+
+# -- 4. checked files ------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("tiny") / "run"
+    assert invoke("run", COLLAPSE, *TINY, "-o", out).exit_code == 0
+    return out
+
+
+def flip_bytes_of(path, dataset, count=16):
+    import h5py
+
+    with h5py.File(path) as f:
+        offset = f[dataset].id.get_chunk_info(0).byte_offset
+    data = bytearray(path.read_bytes())
+    for i in range(count):
+        data[offset + i] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
+def copy_run(src, dst):
+    import shutil
+
+    shutil.copytree(src, dst)
+    return dst
+
+
+def test_every_dataset_is_checksummed_and_a_flipped_byte_is_caught(tiny_run, tmp_path):
+    import h5py
+
+    with h5py.File(tiny_run / "snapshot_0002.h5") as f:
+        assert all(f["PartType0"][name].fletcher32 for name in f["PartType0"])
+    result = invoke("info", tiny_run / "snapshot_0002.h5")
+    assert "integrity:  checksums verified; physically valid" in result.output, result.output
+    bad = copy_run(tiny_run, tmp_path / "run") / "snapshot_0002.h5"
+    flip_bytes_of(bad, "PartType0/Masses")
+    for command in (["info", bad], ["plot", bad]):
+        line = one_line_error(invoke(*command))
+        assert f"{bad}: damaged: a dataset fails its Fletcher32 checksum" in line, line
+
+
+def test_resume_falls_back_to_the_newest_intact_snapshot_and_says_so(tiny_run, tmp_path):
+    out = copy_run(tiny_run, tmp_path / "run")
+    flip_bytes_of(out / "snapshot_0002.h5", "PartType0/Coordinates")   # the latest one
+    result = CliRunner().invoke(main, ["run", COLLAPSE, *TINY, "--resume", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "snapshot_0002.h5: damaged" in result.stderr and "resuming from snapshot_0001.h5" in result.stderr
+    from test_reliability import assert_same_snapshot
+
+    for name in ("snapshot_0001.h5", "snapshot_0002.h5"):   # rewritten whole, bitwise the same run
+        assert_same_snapshot(out / name, tiny_run / name)
+    # rows equal (line endings after a resume are issue 13's, not this test's)
+    assert (out / "diagnostics.csv").read_text().splitlines() == \
+        (tiny_run / "diagnostics.csv").read_text().splitlines()
+
+
+def rewrite(path, dataset, change):
+    import h5py
+
+    with h5py.File(path, "r+") as f:
+        data = f[dataset][()]
+        change(data)
+        f[dataset][...] = data
+
+
+@pytest.mark.parametrize("dataset, change, problem", [
+    ("PartType0/Masses", lambda m: m.__setitem__(3, -11154.0), "Masses must be positive"),
+    ("PartType0/ParticleIDs", lambda ids: ids.__setitem__(slice(None), 7), "ParticleIDs are not unique"),
+    ("PartType0/Velocities", lambda v: v.__setitem__((5, 1), np.nan), "Velocities holds NaN or Inf"),
+])
+def test_a_state_that_is_not_physical_is_refused_naming_the_file(tiny_run, tmp_path, dataset, change, problem):
+    out = copy_run(tiny_run, tmp_path / "run")
+    (out / "snapshot_0002.h5").unlink()
+    only = out / "snapshot_0001.h5"
+    (out / "snapshot_0000.h5").unlink()
+    rewrite(only, dataset, change)
+    line = one_line_error(invoke("run", COLLAPSE, *TINY, "--resume", out))
+    assert f"--resume: {only}: not a valid state to run from: {problem}" in line, line
+    scene = tmp_path / "from.yaml"
+    scene.write_text(f"scene: toy_star\nparticles: {{n: 40}}\ninitial: {{from: '{only}'}}\n"
+                     "time: {t_end: 0.08}\noutput: {every: 0.04}\n")
+    line = one_line_error(invoke("run", scene, "-o", tmp_path / "o", "--no-plot"))
+    assert f"initial.from: {only}: not a valid state to run from: {problem}" in line, line
+    assert problem in invoke("info", only).output   # info reads it, and says what is wrong
+
+
+def test_damaged_metadata_never_gives_a_traceback(tiny_run, tmp_path):
+    rng = np.random.default_rng(5)
+    original = (tiny_run / "snapshot_0002.h5").read_bytes()
+    outcomes = set()
+    for trial in range(30):
+        data = bytearray(original)
+        for at in rng.integers(0, 4800, size=4):
+            data[at] ^= 1 << int(rng.integers(8))
+        bad = tmp_path / f"bad{trial}.h5"
+        bad.write_bytes(bytes(data))
+        result = invoke("info", bad)
+        assert "Traceback" not in result.output and result.exit_code in (0, 2), result.output
+        if result.exit_code:
+            one_line_error(result)
+            outcomes.add(result.output.split(":")[2].strip()[:20])
+    assert outcomes, "no flip was noticed"
+
+
+def test_info_on_a_file_that_is_not_hdf5_says_so(tmp_path):
+    text = tmp_path / "notes.h5"
+    text.write_text("hello\n")
+    assert "not an HDF5 file" in one_line_error(invoke("info", text))
+
+
+def test_attributes_are_covered_by_a_digest(tiny_run, tmp_path):
+    import h5py
+
+    bad = copy_run(tiny_run, tmp_path / "run") / "snapshot_0001.h5"
+    with h5py.File(bad, "r+") as f:
+        f["Header"].attrs["Time"] = 0.5
+    assert "attributes do not match their checksum" in one_line_error(invoke("info", bad))

@@ -94,9 +94,11 @@ def test_resume_refuses_a_different_scene_or_a_damaged_snapshot(uninterrupted, t
     damaged.mkdir()
     for name in ("snapshot_0000.h5", "snapshot_0001.h5"):
         (damaged / name).write_bytes((uninterrupted / name).read_bytes())
-    (damaged / "snapshot_0001.h5").write_bytes((damaged / "snapshot_0001.h5").read_bytes()[:5000])
+    for name in ("snapshot_0000.h5", "snapshot_0001.h5"):   # one damaged falls back (issue 14): both
+        (damaged / name).write_bytes((damaged / name).read_bytes()[:5000])
     result = CliRunner().invoke(main, ["run", COLLAPSE, *LONG, "--resume", str(damaged)])
     assert result.exit_code == 2 and "snapshot_0001.h5" in result.output
+    assert "no older snapshot is intact" in result.output
     assert len(result.output.strip().splitlines()) == 1
     empty = CliRunner().invoke(main, ["run", COLLAPSE, "--resume", str(tmp_path / "none")])
     assert empty.exit_code == 2 and "holds no run" in empty.output

@@ -94,11 +94,12 @@ _MATCH = ("dim", "particles.n", "star.mass", "star.radius", "eos.k", "eos.n", "k
 
 
 def _read_relaxed(key, path, relax):
-    from sphsim.io import SnapshotError, read_snapshot
+    from sphsim.integrity import read_for_run
+    from sphsim.io import SnapshotError
     from sphsim.simulation import resolved_parameters
 
     try:
-        snap = read_snapshot(path)
+        snap = read_for_run(path)   # checksums verified, physical sanity checked
     except SnapshotError as err:
         raise ConfigError(f"{key}: {err}") from None
     wanted = resolved_parameters(relax)

@@ -113,10 +113,11 @@ def _relaxed(scene, derived):
 
 def _from_snapshot(path, scene):
     from sphsim.config import ConfigError
-    from sphsim.io import SnapshotError, read_snapshot
+    from sphsim.integrity import read_for_run
+    from sphsim.io import SnapshotError
 
     try:
-        snap = read_snapshot(path)
+        snap = read_for_run(path)   # checksums verified, physical sanity checked
     except SnapshotError as err:
         raise ConfigError(f"initial.from: {err}") from None
     if snap.dim != scene.dim or snap.n != scene.particles.n:

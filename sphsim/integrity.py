@@ -1,0 +1,156 @@
+"""Checked snapshot files: checksums written and verified, physical sanity of a state a run starts
+from, snapshots in the order of their number, and HDF5 faults described in one line.
+
+Datasets carry HDF5's Fletcher32 filter, which the library verifies on every read (any reader,
+SPLASH and h5py included, sees a damaged dataset as an error instead of silent garbage). The
+attributes (the header and the resolved parameters) are outside that filter, so /Header holds
+a SHA-256 of all of them, checked on every read by sphsim. Files without either (older sphsim,
+other codes) are read unchecked.
+"""
+import hashlib
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+DIGEST_ATTR = "SphsimAttributesSHA256"
+CAUSE_CHARS = 160
+
+
+def _canon(value):
+    if isinstance(value, np.ndarray):
+        return [_canon(v) for v in value.tolist()]
+    if isinstance(value, bytes):
+        return value.decode(errors="replace")
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float):
+        return repr(value)   # exact, and NaN-safe in JSON
+    return value
+
+
+def attributes_digest(f):
+    """SHA-256 of the header's and the parameters' attributes, read back as stored."""
+    groups = {name: {k: _canon(v) for k, v in f[name].attrs.items() if k != DIGEST_ATTR}
+              for name in ("Header", "Parameters") if name in f}
+    text = json.dumps(groups, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def seal(f):
+    """Store the attributes' digest (call last, once every attribute is written)."""
+    f["Header"].attrs[DIGEST_ATTR] = attributes_digest(f)
+
+
+def verify_attributes(f):
+    """None, or what is wrong with the attributes of an open file that carries a digest."""
+    stored = f["Header"].attrs.get(DIGEST_ATTR)
+    if stored is None:
+        return None
+    stored = stored.decode() if isinstance(stored, bytes) else str(stored)
+    return None if stored == attributes_digest(f) else "header or parameter attributes do not match their checksum"
+
+
+def checksummed(f):
+    """Whether every dataset of /PartType0 carries the Fletcher32 filter, and the attributes a digest."""
+    gas = f.get("PartType0")
+    return bool(gas) and all(gas[name].fletcher32 for name in gas) and DIGEST_ATTR in f["Header"].attrs
+
+
+def describe_read_error(path, err):
+    """One line for any exception h5py raised opening or reading `path`."""
+    import h5py
+
+    try:
+        hdf5 = h5py.is_hdf5(path)
+    except Exception:  # noqa: BLE001 -- is_hdf5 itself can fail on a damaged superblock
+        hdf5 = True
+    if not hdf5:
+        return f"{path}: not an HDF5 file (no HDF5 signature; is it a snapshot?)"
+    cause = " ".join(str(err).split()) or err.__class__.__name__
+    if any(word in cause.lower() for word in ("fletcher32", "checksum", "filter returned failure")):
+        return f"{path}: damaged: a dataset fails its Fletcher32 checksum"
+    if len(cause) > CAUSE_CHARS:
+        cause = cause[:CAUSE_CHARS - 3] + "..."
+    return f"{path}: damaged or unreadable HDF5 file ({err.__class__.__name__}: {cause})"
+
+
+# -- physical sanity ----------------------------------------------------------------------------
+
+_FINITE = {"x": "Coordinates", "v": "Velocities", "a": "Accelerations", "m": "Masses", "rho": "Density",
+           "P": "Pressure", "h": "SmoothingLength", "u": "InternalEnergy", "dudt": "InternalEnergyRate",
+           "cs": "SoundSpeed", "vsig": "SignalSpeed"}
+
+
+def physical_problem(data):
+    """None, or the first reason the arrays of a snapshot cannot be a state to run from."""
+    ids = np.asarray(data["ids"])
+    for attr, name in _FINITE.items():
+        bad = ~np.isfinite(data[attr])
+        if bad.any():
+            return f"{name} holds NaN or Inf (particle ID {ids[np.argwhere(bad)[0][-1]]})"
+    for attr, name, ok in (("m", "Masses", data["m"] > 0), ("h", "SmoothingLength", data["h"] > 0),
+                           ("rho", "Density", data["rho"] >= 0), ("u", "InternalEnergy", data["u"] >= 0)):
+        if not ok.all():
+            i = int(np.argmin(ok))
+            return f"{name} must be {'positive' if attr in 'mh' else '>= 0'} (particle ID {ids[i]} has {data[attr][i]:.6g})"
+    unique, counts = np.unique(ids, return_counts=True)
+    if unique.size != ids.size:
+        return f"ParticleIDs are not unique ({unique[counts > 1][0]} appears {counts.max()} times)"
+    return None
+
+
+def read_for_run(path):
+    """A snapshot that a run will start from (--resume, initial.from, collide --from): read with
+    its checksums verified and refused, naming the file, if it is not a physical state."""
+    from sphsim.io import SnapshotError, read_snapshot
+
+    snap = read_snapshot(path)
+    problem = physical_problem(snap.data)
+    if problem:
+        raise SnapshotError(f"{path}: not a valid state to run from: {problem}")
+    return snap
+
+
+def newest_intact(snapshots, extra=()):
+    """(path, snapshot, [what was skipped]) of the newest readable valid state: the last of
+    `snapshots` (in order) or an `extra` file (restart.h5) if its step is later; a damaged last
+    snapshot falls back to the one before, and so on. SnapshotError if none is usable."""
+    from sphsim.io import SnapshotError
+
+    skipped, found = [], []
+    for path in list(extra) + list(reversed(snapshots)):
+        try:
+            found.append((path, read_for_run(path)))
+        except SnapshotError as err:
+            skipped.append(str(err))
+            continue
+        if path not in extra:
+            break   # the newest intact numbered snapshot; older ones are not needed
+    if not found:
+        raise SnapshotError(skipped[0] + ("; no older snapshot is intact either" if len(skipped) > 1 else ""))
+    path, snap = max(found, key=lambda ps: ps[1].step)
+    return path, snap, skipped
+
+
+# -- snapshot order -------------------------------------------------------------------------------
+
+_NUMBER = re.compile(r"snapshot_(\d+)\.h5$")
+
+
+def snapshot_files(directory):
+    """snapshot_N.h5 in `directory` by N, whatever the number of digits (10000 sorts after 9999)."""
+    found = [(int(m.group(1)), p) for p in Path(directory).glob("snapshot_*.h5")
+             if (m := _NUMBER.search(p.name))]
+    return [p for _, p in sorted(found)]
+
+
+def integrity_line(path, snap):
+    """What `sphsim info` says of a snapshot it has read: checksums, and physical validity."""
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        sums = "checksums verified" if checksummed(f) else "no checksums (not written by this sphsim)"
+    problem = physical_problem(snap.data)
+    return f"{sums}; " + (f"not a valid state to run from: {problem}" if problem else "physically valid")
