@@ -113,6 +113,7 @@ def verify(quick, output, only, variable_h):
     for name in only:
         if name not in known:
             raise InputError(f"--case: unknown case {name!r} (known: {', '.join(known)})")
+    _check_target(output, folder=True)
     rows = run_all(output, quick=quick, only=set(only) or None, knobs={"variable_h": variable_h})
     click.echo(format_table(rows))
     table = Path(output) / "verify.csv"
@@ -169,6 +170,8 @@ def sweep(sweep_file, scheduler, workers, output, threads, retry_failed, plot_di
 @click.option("--fps", type=click.IntRange(min=1), default=12, show_default=True)
 def movie(directory, output, fps):
     """Turn the snapshots in DIRECTORY into an MP4 (with ffmpeg) or an animated GIF."""
+    if output is not None:
+        _check_target(output)
     click.echo(f"movie:       {_movie(Path(directory), output, fps)}")
 
 
@@ -184,6 +187,10 @@ def _movie(directory, output=None, fps=12):
         return make_movie(directory, output, fps)
     except (SnapshotError, MovieError) as err:
         raise InputError(str(err)) from None
+    except OSError as err:
+        from sphsim.faults import describe_os_error
+
+        raise RunFailed(describe_os_error(err, output or directory)) from None
 
 
 def bundled_config(name):
@@ -248,15 +255,10 @@ def _run_checked(sim, out, stop):
         raise RunFailed(f"out of memory at step {sim.step}, t = {sim.time:.6g}; snapshots up to "
                         f"t = {sim.last_snapshot_time:.6g} kept in {out}") from None
     except OSError as err:   # disk full, folder removed or made read-only mid-run
+        from sphsim.faults import describe_os_error
+
         raise RunFailed(f"{describe_os_error(err, out)} at step {sim.step}, t = {sim.time:.6g}; "
                         f"snapshots up to t = {sim.last_snapshot_time:.6g} kept in {out}") from None
-
-
-def describe_os_error(err, default_path):
-    """'cannot write PATH (cause)' from an OSError, whichever layer (h5py, csv, os) raised it."""
-    path = getattr(err, "filename", None) or default_path
-    cause = err.strerror or " ".join(str(err).split()) or err.__class__.__name__
-    return f"cannot write {path} ({cause})"
 
 
 @contextlib.contextmanager
@@ -410,11 +412,27 @@ def _report(sim, out, summary, no_plot):
         from sphsim.plotting import draw_snapshot, summary_line
 
         final = io.read_snapshot(snaps[-1])
-        figure = draw_snapshot(final, out / "final.png")
+        try:
+            figure = draw_snapshot(final, out / "final.png")
+        except OSError as err:
+            from sphsim.faults import describe_os_error
+
+            raise RunFailed(f"{describe_os_error(err, out / 'final.png')}; the run itself is "
+                            f"complete in {out}") from None
         click.echo(f"figure:      {figure}")
         line = summary_line(final)
         if line:
             click.echo(line)
+
+
+def _check_target(path, folder=False):
+    """An output path that cannot be written is bad input: one line, exit 2, before any work."""
+    from sphsim.faults import TargetError, check_file_target, check_folder_target
+
+    try:
+        (check_folder_target if folder else check_file_target)(path)
+    except TargetError as err:
+        raise InputError(f"--output: {err}") from None
 
 
 def _read(snapshot):
@@ -435,7 +453,13 @@ def plot(snapshot, output):
 
     snap = _read(snapshot)
     path = Path(output) if output else Path(snapshot).with_suffix(".png")
-    click.echo(f"figure: {draw_snapshot(snap, path)}")
+    _check_target(path)
+    try:
+        click.echo(f"figure: {draw_snapshot(snap, path)}")
+    except OSError as err:
+        from sphsim.faults import describe_os_error
+
+        raise RunFailed(describe_os_error(err, path)) from None
 
 
 @main.command()

@@ -11,7 +11,9 @@ A snapshot is written to a temporary name and renamed, so a reader never sees ha
 Datasets carry the Fletcher32 filter and /Header a digest of the attributes (sphsim.integrity),
 both verified on every read; any read or write fault is one line naming the file.
 """
+import gc
 import os
+import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -70,37 +72,47 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
     """Write state S at `time` to `path` atomically (temporary file, flush, fsync, rename).
 
     schedule: the run's position in its output schedule ({name: number}), kept in /Header as
-    sphsim_* attributes so a run can resume from this file.
+    sphsim_* attributes so a run can resume from this file. Any failure (disk full, the folder
+    gone) is a SnapshotWriteError naming `path`, and leaves no temporary file behind.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with h5py.File(tmp, "w") as f:
-            _write_header(f, S, time, step, dim)
-            for key, value in (schedule or {}).items():
-                f["Header"].attrs[f"sphsim_{key}"] = value
-            gas = f.create_group("PartType0")
-            for name, (attr, vector) in FIELDS.items():
-                arr = getattr(S, attr)
-                gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr, fletcher32=True)
-            for name, attr in RESTART_FIELDS.items():
-                gas.create_dataset(name, data=getattr(S, attr), fletcher32=True)
-            params = f.create_group("Parameters")
-            for key, value in parameters.items():
-                params.attrs[key] = _attr_value(value)
-            integrity.seal(f)
-            f.flush()
-        with open(tmp, "rb") as handle:
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except Exception as err:  # noqa: BLE001 -- disk full, folder gone: h5py raises OSError or RuntimeError
-        cause = getattr(err, "strerror", None) or " ".join(str(err).split())[:160] or err.__class__.__name__
-        raise SnapshotWriteError(getattr(err, "errno", None) or 0, cause, str(path)) from None
-    finally:
+    error = None
+    with integrity.quiet_failed_handles() as printed:
         try:
-            tmp.unlink(missing_ok=True)
-        except OSError:
-            pass
+            _write_file(tmp, S, time, step, dim, parameters, schedule)
+            os.replace(tmp, path)
+        except Exception as err:  # noqa: BLE001 -- disk full, folder gone: h5py raises OSError or RuntimeError
+            traceback.clear_frames(err.__traceback__)   # free the failed file's handles here, quietly
+            gc.collect()
+            error = SnapshotWriteError(*integrity.write_cause(err, printed.getvalue()), str(path))
+        finally:
+            try:
+                tmp.unlink(missing_ok=True)
+            except OSError:
+                pass
+    if error is not None:
+        raise error
+
+
+def _write_file(tmp, S, time, step, dim, parameters, schedule):
+    with h5py.File(tmp, "w") as f:
+        _write_header(f, S, time, step, dim)
+        for key, value in (schedule or {}).items():
+            f["Header"].attrs[f"sphsim_{key}"] = value
+        gas = f.create_group("PartType0")
+        for name, (attr, vector) in FIELDS.items():
+            arr = getattr(S, attr)
+            gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr, fletcher32=True)
+        for name, attr in RESTART_FIELDS.items():
+            gas.create_dataset(name, data=getattr(S, attr), fletcher32=True)
+        params = f.create_group("Parameters")
+        for key, value in parameters.items():
+            params.attrs[key] = _attr_value(value)
+        integrity.seal(f)
+        f.flush()
+    with open(tmp, "rb") as handle:
+        os.fsync(handle.fileno())
 
 
 def _write_header(f, S, time, step, dim):

@@ -72,9 +72,12 @@ def draw_snapshot(snapshot, path):
         fig = _star_figure(snapshot)
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    os.replace(tmp, path)
+    try:
+        fig.savefig(tmp, dpi=110)
+        os.replace(tmp, path)
+    finally:   # a failed write (disk full) leaves nothing half-written behind
+        plt.close(fig)
+        tmp.unlink(missing_ok=True)
     return path
 
 

@@ -30,8 +30,10 @@ class SimulationError(RuntimeError):
 class RunInterrupted(RuntimeError):
     """The run was asked to stop (a signal); its state is in `path`."""
 
-    def __init__(self, path, step, time):
-        super().__init__(f"interrupted at step {step}, t = {time:.6g}; state saved in {path}")
+    def __init__(self, path, step, time, failed=None):
+        saved = f"state saved in {path}" if failed is None else \
+            f"the state could not be saved ({failed}), so the run resumes from its last snapshot"
+        super().__init__(f"interrupted at step {step}, t = {time:.6g}; {saved}")
         self.path, self.step, self.time = path, step, time
 
 
@@ -315,7 +317,12 @@ class Simulation:
                 if on_step:
                     on_step(self)
                 if stop is not None and not self.finished and stop():
-                    path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
+                    try:
+                        path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
+                    except OSError as err:   # disk full: say so, the snapshots are still whole
+                        from sphsim.faults import describe_os_error
+
+                        raise RunInterrupted(None, self.step, self.time, describe_os_error(err, out)) from None
                     raise RunInterrupted(path, self.step, self.time)
         (out / RESTART_FILE).unlink(missing_ok=True)
         return dict(steps=self.step, wall=clock.perf_counter() - started,

@@ -318,3 +318,67 @@ def test_attributes_are_covered_by_a_digest(tiny_run, tmp_path):
     with h5py.File(bad, "r+") as f:
         f["Header"].attrs["Time"] = 0.5
     assert "attributes do not match their checksum" in one_line_error(invoke("info", bad))
+
+
+# -- 5. I/O faults are one line, nothing half-written -----------------------------------------------
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 160 KiB tmpfs: room for the first snapshots of an N = 400 run, not for the whole run."""
+    where = tmp_path / "small"
+    where.mkdir()
+    if os.geteuid() != 0:
+        pytest.skip("mounting a small tmpfs needs root")
+    made = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=160k", "tmpfs", str(where)],
+                          capture_output=True, text=True)
+    if made.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here ({made.stderr.strip()})")
+    yield where
+    subprocess.run(["umount", str(where)], check=True)
+
+
+def test_disk_full_mid_run_is_one_line_and_leaves_only_whole_files(small_disk):
+    from sphsim.io import read_snapshot
+
+    out = small_disk / "run"
+    result = invoke("run", COLLAPSE, *LONG, "-o", out)
+    line = one_line_error(result, code=1)
+    assert "No space left on device" in line and f"kept in {out}" in line, line
+    snaps = list(out.glob("snapshot_*.h5"))
+    assert snaps and not list(out.glob(".*tmp*")), "half-written files left behind"
+    for path in snaps:
+        read_snapshot(path)   # every file there is whole and passes its checksums
+
+
+def test_a_restart_file_that_cannot_be_written_on_a_signal_says_so(small_disk):
+    from sphsim.config import load_scene
+    from sphsim.simulation import RunInterrupted, Simulation
+
+    out = small_disk / "run"
+    scene = load_scene(COLLAPSE, ["particles.n=400", "time.t_end=4", "output.every=4", ("output.dir", str(out))])
+
+    def fill_the_disk_then_stop():
+        with open(small_disk / "filler", "wb", buffering=0) as f:
+            try:
+                while True:
+                    f.write(b"\0" * 4096)
+            except OSError:
+                return True
+
+    with pytest.raises(RunInterrupted, match=r"could not be saved \(cannot write .*restart.h5 \(No space"):
+        Simulation(scene).run(out, stop=fill_the_disk_then_stop)
+    assert not (out / "restart.h5").exists() and not list(out.glob(".*tmp*"))
+
+
+@pytest.mark.parametrize("command", [
+    ["plot", "{snap}", "-o", "/no/such/dir/x.png"],
+    ["movie", "{run}", "-o", "/no/such/dir/m.gif"],
+    ["verify", "--quick", "--case", "sod", "-o", "/proc/nope"],
+    ["movie", "{run}/nothere"],
+])
+def test_output_paths_that_cannot_be_written_are_one_line_exit_2(tiny_run, command):
+    args = [a.format(snap=tiny_run / "snapshot_0002.h5", run=tiny_run) for a in command]
+    started = time.perf_counter()
+    line = one_line_error(invoke(*args))
+    assert time.perf_counter() - started < 10   # refused before the work, not after
+    assert ("no such folder" in line or "cannot" in line), line
