@@ -13,6 +13,7 @@ MAX_FILE_BYTES = 1 << 20          # 1 MiB
 MAX_NODES = 100_000               # expanded nodes (aliases counted at every use)
 MAX_DEPTH = 64                    # nested sequences/mappings
 VALUE_CHARS = 60                  # how much of a bad value an error message repeats
+MAX_SNAPSHOTS = 100_000           # snapshots one run may write (t_end / output.every)
 
 
 class InputTooLarge(ValueError):

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from sphsim.bounds import MAX_FILE_BYTES, InputTooLarge, load_yaml, short
+from sphsim.bounds import MAX_FILE_BYTES, MAX_SNAPSHOTS, InputTooLarge, load_yaml, short
 
 AUTO = "auto"
 
@@ -389,6 +389,10 @@ def _check_sections(scene, data):
 
 
 def _check_consistency(scene):
+    count = scene.time.t_end / scene.output.every
+    if count > MAX_SNAPSHOTS:   # refused up front: e.g. every = 1e-300 wrote a file every step
+        raise ConfigError(f"output.every: {scene.output.every:g} writes {count:.3g} snapshots up to "
+                          f"time.t_end = {scene.time.t_end:g}; at most {MAX_SNAPSHOTS} (raise output.every)")
     vh = scene.variable_h
     if AUTO not in (vh.h_min, vh.h_max) and vh.h_min >= vh.h_max:
         raise ConfigError(f"variable_h.h_min: must be below variable_h.h_max = {vh.h_max:g} (got {vh.h_min:g})")

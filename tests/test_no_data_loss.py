@@ -382,3 +382,26 @@ def test_output_paths_that_cannot_be_written_are_one_line_exit_2(tiny_run, comma
     line = one_line_error(invoke(*args))
     assert time.perf_counter() - started < 10   # refused before the work, not after
     assert ("no such folder" in line or "cannot" in line), line
+
+
+# -- 6. snapshots in the order of their number ------------------------------------------------------
+
+def test_more_than_ten_thousand_snapshots_stay_in_order(tiny_run, tmp_path):
+    from sphsim import quantities
+    from sphsim.io import snapshot_path, write_snapshot
+    from sphsim.movie import snapshot_files
+    from sphsim.simulation import state_from_snapshot
+    from sphsim.io import read_snapshot
+
+    snap = read_snapshot(tiny_run / "snapshot_0000.h5")
+    state = state_from_snapshot(snap)
+    for k in (9998, 9999, 10000, 10001):
+        write_snapshot(snapshot_path(tmp_path, k), state, k * 1e-4, k, snap.dim, snap.parameters)
+    assert [p.name for p in snapshot_files(tmp_path)] == [
+        "snapshot_9998.h5", "snapshot_9999.h5", "snapshot_10000.h5", "snapshot_10001.h5"]
+    assert quantities.RunFolder(tmp_path).final.time == 10001e-4
+
+
+def test_a_scene_writing_too_many_snapshots_is_refused_up_front(tmp_path):
+    line = one_line_error(invoke("run", COLLAPSE, "--set", "output.every=1e-300", "-o", tmp_path / "o"))
+    assert "output.every: 1e-300 writes 2e+301 snapshots" in line and "at most 100000" in line, line
