@@ -405,3 +405,19 @@ def test_more_than_ten_thousand_snapshots_stay_in_order(tiny_run, tmp_path):
 def test_a_scene_writing_too_many_snapshots_is_refused_up_front(tmp_path):
     line = one_line_error(invoke("run", COLLAPSE, "--set", "output.every=1e-300", "-o", tmp_path / "o"))
     assert "output.every: 1e-300 writes 2e+301 snapshots" in line and "at most 100000" in line, line
+
+
+# -- 7. signals from the first moment -------------------------------------------------------------
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_during_relaxation_ends_in_one_line_exit_130(tmp_path, signum):
+    out = tmp_path / "collide"
+    proc = cli("collide", "--n1", 300, "--n2", 300, "--set", "collision.relax_time=400", "--no-plot",
+               "--no-movie", "-o", out)
+    time.sleep(2.5)   # past start-up, inside the stars' relaxation (tens of seconds)
+    assert proc.poll() is None, proc.stderr.read()
+    proc.send_signal(signum)
+    assert proc.wait(timeout=20) == 130
+    lines = proc.stderr.read().strip().splitlines()
+    assert lines == ["Error: interrupted before the first step; nothing was written"], lines
+    assert not out.exists()
