@@ -207,6 +207,13 @@ class OutputConfig:
 
 
 @dataclass(frozen=True)
+class ChecksConfig:
+    """Physical-validity checks during a run (sphsim.validity)."""
+    max_extent: float = option(1000.0, as_float, non_negative)     # 0: no bound
+    energy_drift: float = option(0.1, as_float, non_negative)      # 0: no warning
+
+
+@dataclass(frozen=True)
 class Scene:
     scene: str = option("toy_star", as_str)
     dim: int = option(2, as_int, one_of(1, 2, 3))
@@ -227,6 +234,7 @@ class Scene:
     star1: StarSpec = StarSpec(n=400, mass=4.0, radius=0.75, seed=1)
     star2: StarSpec = StarSpec(n=100, mass=1.0, radius=0.5, seed=2)
     collision: CollisionConfig = CollisionConfig()
+    checks: ChecksConfig = ChecksConfig()
 
 
 def _key(f):

@@ -14,6 +14,7 @@ from sphsim.integrators import courant_dt, force_dt, leapfrog_step
 from sphsim.neighbours.cell_list import CellListError
 from sphsim.particles import Particles
 from sphsim.scenes import scene_module
+from sphsim.validity import EnergyDrift, InvalidState, check_valid, extent_limit
 
 DIAGNOSTICS = ["step", "time", "dt", "kinetic_energy", "internal_energy", "potential_energy",
                "total_energy", "momentum_x", "momentum_y", "momentum_z", "angular_momentum_z",
@@ -153,6 +154,7 @@ class Simulation:
         self.forces = Forces(scene, self.derived)
         self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
         self.resumed_from, self.extra_outputs = start, {}
+        self.extent_limit = None   # set from the state the first step starts from
         self.last_snapshot_time = None
         if start is not None:
             self._resume(start)
@@ -236,6 +238,8 @@ class Simulation:
         """
         if self.finished:
             raise SimulationError(f"the run already reached t_end = {self.scene.time.t_end:g}")
+        if self.extent_limit is None:
+            self.extent_limit = extent_limit(self.state, self.scene.checks.max_extent)
         limit = self.courant_dt()
         dt, t_out = self.next_dt(limit), self.outputs.time(self._segment)
         if self.adaptive:
@@ -261,6 +265,10 @@ class Simulation:
             self._steps_in_segment += 1
         try:
             check_finite(self.state, self.step, self.time)
+            try:
+                check_valid(self.state, self.step, self.time, self.extent_limit)
+            except InvalidState as invalid:   # stops like a NaN: unphysical, not just inaccurate
+                raise SimulationError(str(invalid)) from None
         except SimulationError as err:
             if courant_number > self.scene.time.cfl and math.isfinite(courant_number):
                 limit = self.scene.time.cfl / courant_number * step_dt
@@ -295,9 +303,11 @@ class Simulation:
         writer = RunWriter(out, self.parameters(), self.scene.dim,
                            resume_step=self.step if resuming else None)
         started, warned, warned_h = clock.perf_counter(), warn is None, warn is None
+        first = diagnostics(self.state, self.forces)
+        drift = EnergyDrift(first, self.scene.checks.energy_drift, self.scene.effects)
         with writer:
             if not resuming:
-                writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
+                writer.diagnostics(self.step, self.time, 0.0, first)
                 self._snapshot(writer)
             while not self.finished:
                 try:
@@ -305,7 +315,10 @@ class Simulation:
                 except SimulationError:
                     writer.write(f"failed_step_{self.step:06d}.h5", self.state, self.time, self.step)
                     raise
-                writer.diagnostics(self.step, self.time, dt, diagnostics(self.state, self.forces))
+                row = diagnostics(self.state, self.forces)
+                writer.diagnostics(self.step, self.time, dt, row)
+                if warn is not None and (message := drift.message(row, self.step, self.time)):
+                    warn(message)
                 if lands:
                     self._snapshot(writer)
                 if not warned and (message := self.courant_warning()):

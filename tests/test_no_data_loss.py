@@ -421,3 +421,36 @@ def test_a_signal_during_relaxation_ends_in_one_line_exit_130(tmp_path, signum):
     lines = proc.stderr.read().strip().splitlines()
     assert lines == ["Error: interrupted before the first step; nothing was written"], lines
     assert not out.exists()
+
+
+# -- 8. physical validity stops like a NaN -----------------------------------------------------------
+
+@pytest.mark.parametrize("sets, message", [
+    (["eos.kind=ideal_gas", "effects=[pressure, toy_gravity, damping, energy]", "time.dt=1.2"],
+     "negative internal energy at step 1"),
+    (["time.dt=5"], "beyond checks.max_extent x the starting extent"),
+])
+def test_an_unphysical_state_stops_the_run_and_keeps_the_last_good_snapshot(tmp_path, sets, message):
+    from sphsim.io import read_snapshot
+
+    out = tmp_path / "run"
+    args = [a for s in sets + ["particles.n=100"] for a in ("--set", s)]
+    result = invoke("run", COLLAPSE, *args, "-o", out, "--no-plot")
+    assert result.exit_code == 1, result.output
+    line = result.output.strip().splitlines()[-1]
+    assert message in line and "Failed state: " in line and "last good snapshot" in line, line
+    assert list(out.glob("failed_step_*.h5"))
+    last = max(out.glob("snapshot_*.h5"))
+    snap = read_snapshot(last)
+    assert (snap.data["u"] >= 0).all() and np.abs(snap.data["x"]).max() < 1000
+
+
+def test_energy_drift_beyond_the_tolerance_warns_once(tmp_path):
+    # a conservative scene (no damping) at a fixed step 3.6x the Courant one: drifts ~0.5%, no blow-up
+    sets = ["particles.n=60", "effects=[pressure, toy_gravity]", "time.t_end=2", "output.every=1", "time.dt=0.2",
+            "checks.energy_drift=0.001"]
+    result = invoke("run", COLLAPSE, *[a for s in sets for a in ("--set", s)], "-o", tmp_path / "a", "--no-plot")
+    assert result.exit_code == 0, result.output
+    assert result.output.count("total energy drifted by") == 1, result.output
+    quiet = invoke("run", COLLAPSE, *[a for s in sets[:-1] for a in ("--set", s)], "-o", tmp_path / "b", "--no-plot")
+    assert "total energy drifted" not in quiet.output, quiet.output
