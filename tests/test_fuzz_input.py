@@ -97,3 +97,59 @@ def test_scene_files_run_or_are_refused(tmp_path, data):
     result = CliRunner().invoke(main, ["run", str(config), *args, "-o", str(tmp_path / "out"),
                                        "--no-plot", "--overwrite"])
     assert_ran_or_refused(result)
+
+
+# -- issue 14: paths taken literally, YAML bombs bounded ---------------------------------------------
+
+PATH_CHARS = st.sampled_from(list("#:@ ab2024-_.,'\"[]{}*&!%|>") + ["ü", "✓", "日", "yes", "no", "~"])
+FOLDER = st.lists(PATH_CHARS, min_size=1, max_size=12).map("".join).filter(
+    lambda name: name.strip(".") and name.strip() == name)
+
+
+@settings(FUZZ, max_examples=min(FUZZ.max_examples, 25))
+@given(FOLDER, st.sampled_from(["", "@", "#", "2024", "yes: "]))
+def test_any_output_folder_name_is_taken_literally(tmp_path, name, prefix):
+    base = Path(tempfile.mkdtemp(dir=tmp_path))
+    out = base / (prefix + name)
+    result = CliRunner().invoke(main, ["run", str(CONFIGS / "collapse.yaml"), "--set", "particles.n=30",
+                                       "--set", "time.t_end=0.04", "--set", "output.every=0.04",
+                                       "-o", str(out), "--no-plot"])
+    assert result.exit_code == 0, result.output
+    assert sorted(p.name for p in out.glob("snapshot_*.h5")) == ["snapshot_0000.h5", "snapshot_0001.h5"]
+    assert [p.name for p in base.iterdir()] == [out.name]
+
+
+def laughs(width, depth):
+    """A billion-laughs list: `depth` anchored levels of `width` aliases of the level below."""
+    levels = ["&l0 [" + ", ".join(["lol"] * width) + "]"]
+    levels += [f"&l{d} [" + ", ".join([f"*l{d - 1}"] * width) + "]" for d in range(1, depth)]
+    return "[" + ", ".join(levels) + "]"
+
+
+@settings(FUZZ, max_examples=min(FUZZ.max_examples, 30))
+@given(st.integers(2, 12), st.integers(1, 9), st.sampled_from(["particles.n", "effects", "kernel", "bogus"]))
+def test_yaml_bombs_are_refused_or_read_within_time_and_memory(tmp_path, width, depth, key):
+    import time
+    import tracemalloc
+
+    from sphsim.config import load_scene
+
+    config = tmp_path / "bomb.yaml"
+    section, _, name = key.rpartition(".")
+    body = f"{name}: {laughs(width, depth)}"
+    config.write_text(f"scene: toy_star\n{section}:\n  {body}\n" if section else f"scene: toy_star\n{body}\n")
+    tracemalloc.start()
+    started = time.perf_counter()
+    try:
+        load_scene(config)
+    except ConfigError as err:
+        assert len(str(err)) < 300, str(err)
+    finally:
+        elapsed = time.perf_counter() - started
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+    event("expanded " + ("over" if width ** depth > 100_000 else "under") + " the node cap")
+    assert elapsed < 3 and peak < 64 * 2**20, (width, depth, elapsed, peak)
+    refused = CliRunner().invoke(main, ["run", str(CONFIGS / "collapse.yaml"), "--set",
+                                        f"{key}={laughs(width, depth)}", "-o", str(tmp_path / "o")])
+    assert refused.exit_code == 2 and len(refused.output.strip().splitlines()) == 1, refused.output
