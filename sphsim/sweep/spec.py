@@ -23,8 +23,8 @@ TOP_KEYS = ("scene", "set", "vary", "combine", "repeats", "seed_key", "record", 
 RANGE_KEYS = ("start", "stop", "num", "log")
 PLOT_KEYS = ("x", "group", "pareto")
 COMBINE = ("product", "zip")
-# A sweep is refused above this many runs, before any point is built: validating a point takes
-# ~0.5 ms, so the cap is checked in seconds, and 10^4 runs is days of a 2-core machine.
+# A sweep is refused above this many runs, before any point is built: validating 10^4 points
+# took 2.7 s CPU (load 12, 2 cores), and 10^4 runs is days of a 2-core machine.
 MAX_POINTS = 10_000
 # The keys that seed each scene's random placement; a repeat adds its index to each.
 SEED_KEYS = {"toy_star": ("particles.seed",), "collision": ("star1.seed", "star2.seed")}
