@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from sphsim.bounds import MAX_FILE_BYTES, MAX_SNAPSHOTS, InputTooLarge, load_yaml, short
+from sphsim.bounds import MAX_FILE_BYTES, MAX_SNAPSHOTS, VALUE_CHARS, InputTooLarge, load_yaml, short
 
 AUTO = "auto"
 
@@ -273,7 +273,7 @@ def _build(cls, data, prefix, default=None):
     known = {_key(f): f for f in fields(cls)}
     for name in data:
         if name not in known:
-            raise _unknown(prefix, str(name), list(known))
+            raise _unknown(prefix, str(name)[:VALUE_CHARS], list(known))   # a huge key: cut
     values = {}
     for name, f in known.items():
         path = prefix + name
