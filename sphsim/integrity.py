@@ -7,14 +7,9 @@ attributes (the header and the resolved parameters) are outside that filter, so 
 a SHA-256 of all of them, checked on every read by sphsim. Files without either (older sphsim,
 other codes) are read unchecked.
 """
-import contextlib
-import gc
 import hashlib
-import io
 import json
-import os
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -79,35 +74,6 @@ def describe_read_error(path, err):
     if len(cause) > CAUSE_CHARS:
         cause = cause[:CAUSE_CHARS - 3] + "..."
     return f"{path}: damaged or unreadable HDF5 file ({err.__class__.__name__}: {cause})"
-
-
-def write_cause(err, also=""):
-    """(errno, cause) of a failed write. h5py buries errno and strerror in a paragraph, and after
-    the first failure often raises an unrelated one ('Slist already enabled?'): `also` is what it
-    printed while the handles were freed, searched too."""
-    text = " ".join(str(err).split()) + " " + " ".join(also.split())
-    errno = getattr(err, "errno", None) or int((re.search(r"errno = (\d+)", text) or [0, 0])[1])
-    found = re.search(r"error message = '([^']*)'", text)
-    cause = (found and found[1]) or getattr(err, "strerror", None) or (os.strerror(errno) if errno else "") \
-        or err.__class__.__name__
-    cause = " ".join(str(cause).split())
-    return errno, cause if len(cause) <= CAUSE_CHARS else cause[:CAUSE_CHARS - 3] + "..."
-
-
-@contextlib.contextmanager
-def quiet_failed_handles():
-    """h5py prints a traceback for each handle of a file whose write failed, as it is freed; the
-    error is reported once by the caller, so that text is caught here (and read for the cause)."""
-    caught, previous = io.StringIO(), sys.unraisablehook
-    sys.unraisablehook = lambda u: caught.write(f"{u.exc_value}\n")
-    try:
-        with contextlib.redirect_stderr(caught):
-            try:
-                yield caught
-            finally:
-                gc.collect()
-    finally:
-        sys.unraisablehook = previous
 
 
 # -- physical sanity ----------------------------------------------------------------------------

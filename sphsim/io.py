@@ -11,9 +11,7 @@ A snapshot is written to a temporary name and renamed, so a reader never sees ha
 Datasets carry the Fletcher32 filter and /Header a digest of the attributes (sphsim.integrity),
 both verified on every read; any read or write fault is one line naming the file.
 """
-import gc
 import os
-import traceback
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -72,31 +70,32 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
     """Write state S at `time` to `path` atomically (temporary file, flush, fsync, rename).
 
     schedule: the run's position in its output schedule ({name: number}), kept in /Header as
-    sphsim_* attributes so a run can resume from this file. Any failure (disk full, the folder
-    gone) is a SnapshotWriteError naming `path`, and leaves no temporary file behind.
+    sphsim_* attributes so a run can resume from this file. The file is built in memory and
+    written with plain file I/O: HDF5 never meets a disk error (after a failed write its state
+    is broken, and a later h5py call in the same process can crash), so a failure (disk full, the
+    folder gone) is a clean SnapshotWriteError naming `path`, and no temporary file is left.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    error = None
-    with integrity.quiet_failed_handles() as printed:
+    image = _file_image(S, time, step, dim, parameters, schedule)
+    try:
+        with open(tmp, "wb") as handle:
+            handle.write(image)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except OSError as err:
+        raise SnapshotWriteError(err.errno or 0, err.strerror or str(err), str(path)) from None
+    finally:
         try:
-            _write_file(tmp, S, time, step, dim, parameters, schedule)
-            os.replace(tmp, path)
-        except Exception as err:  # noqa: BLE001 -- disk full, folder gone: h5py raises OSError or RuntimeError
-            traceback.clear_frames(err.__traceback__)   # free the failed file's handles here, quietly
-            gc.collect()
-            error = SnapshotWriteError(*integrity.write_cause(err, printed.getvalue()), str(path))
-        finally:
-            try:
-                tmp.unlink(missing_ok=True)
-            except OSError:
-                pass
-    if error is not None:
-        raise error
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
 
 
-def _write_file(tmp, S, time, step, dim, parameters, schedule):
-    with h5py.File(tmp, "w") as f:
+def _file_image(S, time, step, dim, parameters, schedule):
+    """The bytes of the snapshot file, built with HDF5's in-memory driver."""
+    with h5py.File(f"snapshot-{id(S)}", "w", driver="core", backing_store=False) as f:
         _write_header(f, S, time, step, dim)
         for key, value in (schedule or {}).items():
             f["Header"].attrs[f"sphsim_{key}"] = value
@@ -111,8 +110,7 @@ def _write_file(tmp, S, time, step, dim, parameters, schedule):
             params.attrs[key] = _attr_value(value)
         integrity.seal(f)
         f.flush()
-    with open(tmp, "rb") as handle:
-        os.fsync(handle.fileno())
+        return f.id.get_file_image()
 
 
 def _write_header(f, S, time, step, dim):
