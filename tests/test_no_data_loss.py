@@ -454,3 +454,12 @@ def test_energy_drift_beyond_the_tolerance_warns_once(tmp_path):
     assert result.output.count("total energy drifted by") == 1, result.output
     quiet = invoke("run", COLLAPSE, *[a for s in sets[:-1] for a in ("--set", s)], "-o", tmp_path / "b", "--no-plot")
     assert "total energy drifted" not in quiet.output, quiet.output
+
+
+def test_a_second_sweep_into_a_busy_sweep_folder_is_refused(tmp_path):
+    sweep = tmp_path / "s.yaml"
+    sweep.write_text(f"scene: {COLLAPSE}\nvary: {{particles.n: [40, 50]}}\n")
+    with FolderLock(tmp_path / "out"):
+        line = one_line_error(invoke("sweep", sweep, "-o", tmp_path / "out"))
+    assert "--output: " in line and f"pid {os.getpid()} on " in line, line
+    assert not (tmp_path / "out").exists()   # nothing written: the holder's lock made it, and removed it

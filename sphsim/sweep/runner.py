@@ -100,6 +100,27 @@ def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, e
     `connection` (what connect() yields) lets several sweeps share one cluster (the benchmark)."""
     out = Path(output).resolve()
     grid = points(sweep)          # validates every point before anything is written
+    with _locked(out):            # one sweep per folder: two would both append to results.csv
+        return _run_grid(sweep, grid, out, scheduler, workers, retry_failed, echo, connection, threads)
+
+
+@contextmanager
+def _locked(out):
+    from sphsim.lock import FolderLock, FolderLocked
+
+    try:
+        lock = FolderLock(out).acquire()
+    except FolderLocked as err:
+        raise SweepError(f"--output: {err}") from None
+    except OSError as err:
+        raise SweepError(f"--output: cannot write to {out} ({err.strerror})") from None
+    try:
+        yield lock
+    finally:
+        lock.release()
+
+
+def _run_grid(sweep, grid, out, scheduler, workers, retry_failed, echo, connection, threads):
     table = ResultsTable(out / RESULTS, table_columns(sweep))
     if retry_failed:
         table.drop({i for i, r in table.rows.items() if r["status"] != "ok"})
