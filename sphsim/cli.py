@@ -3,6 +3,7 @@
 Bad input exits with status 2 and one line naming what is wrong; a run that fails numerically
 exits with status 1 and keeps every snapshot it wrote.
 """
+import contextlib
 import sys
 import time
 from pathlib import Path
@@ -90,7 +91,7 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
         for n, name in enumerate(RELAXED_FILES, start=1):
             if not (folder / name).is_file():
                 raise InputError(f"--from: {folder} has no {name} (give the folder of a collide run)")
-            sets.append(f"star{n}.relaxed={folder / name}")
+            sets.append((f"star{n}.relaxed", str(folder / name)))   # a path: literal, not YAML
     _run_scene(bundled_config("collide.yaml"), sets + list(overrides), output, threads, overwrite,
                no_plot, not no_movie, resume_dir)
 
@@ -110,6 +111,7 @@ def verify(quick, output, only, variable_h):
     for name in only:
         if name not in known:
             raise InputError(f"--case: unknown case {name!r} (known: {', '.join(known)})")
+    _check_target(output, folder=True)
     rows = run_all(output, quick=quick, only=set(only) or None, knobs={"variable_h": variable_h})
     click.echo(format_table(rows))
     table = write_table(rows, Path(output) / "verify.csv")
@@ -164,6 +166,8 @@ def sweep(sweep_file, scheduler, workers, output, threads, retry_failed, plot_di
 @click.option("--fps", type=click.IntRange(min=1), default=12, show_default=True)
 def movie(directory, output, fps):
     """Turn the snapshots in DIRECTORY into an MP4 (with ffmpeg) or an animated GIF."""
+    if output is not None:
+        _check_target(output)
     click.echo(f"movie:       {_movie(Path(directory), output, fps)}")
 
 
@@ -172,6 +176,8 @@ def _movie(directory, output=None, fps=12):
     from sphsim.movie import MovieError, make_movie
     from sphsim.output import SNAPSHOT_GLOB, snapshot_files
 
+    if not Path(directory).is_dir():
+        raise InputError(f"{directory}: no such folder")
     if not snapshot_files(directory):
         raise InputError(f"{directory}: no {SNAPSHOT_GLOB} files to make a movie of")
     _agg()
@@ -179,6 +185,10 @@ def _movie(directory, output=None, fps=12):
         return make_movie(directory, output, fps)
     except (SnapshotError, MovieError) as err:
         raise InputError(str(err)) from None
+    except OSError as err:
+        from sphsim.faults import describe_os_error
+
+        raise RunFailed(describe_os_error(err, output or directory)) from None
 
 
 def bundled_config(name):
@@ -189,25 +199,52 @@ def bundled_config(name):
 
 
 def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, resume_dir=None):
-    from sphsim.output import failed_name
-    from sphsim.simulation import RunInterrupted, SimulationError
+    from sphsim.interrupts import StopSignals
 
+    signals = StopSignals()   # before any work: a signal at any moment ends in one line, exit 130
+    try:
+        _run_scene_guarded(signals, config, overrides, output, threads, overwrite, no_plot, movie,
+                           resume_dir)
+    except KeyboardInterrupt:
+        raise Interrupted("interrupted before the first step; nothing was written") from None
+    finally:
+        signals.restore()
+
+
+def _run_scene_guarded(signals, config, overrides, output, threads, overwrite, no_plot, movie, resume_dir):
     if resume_dir is not None:
         output = resume_dir
     scene = _load(config, overrides, output, threads)
     out = Path(scene.output.dir)
-    start = None
-    if resume_dir is not None:
-        start = _checkpoint(out, scene)
+    with _locked(out):   # held from the "already holds a run" check to the last file written
+        start = None
+        if resume_dir is not None:
+            start = _checkpoint(out, scene)
+            if start is None:
+                click.echo(f"the run in {out} is already complete (t = {scene.time.t_end:g})")
+                return
+        sim = _simulation(scene, start)
+        if signals.pending:
+            raise KeyboardInterrupt
         if start is None:
-            click.echo(f"the run in {out} is already complete (t = {scene.time.t_end:g})")
-            return
-    sim = _simulation(scene, start)
-    if start is None:
-        _check_output_dir(out, overwrite)
-    stop, restore = _stop_on_signals()
+            _check_output_dir(out, overwrite)
+        signals.defer()
+        summary = _run_checked(sim, out, signals.stop)
+        if signals.pending:
+            raise Interrupted(f"interrupted after the last step; the run in {out} is complete "
+                              "(figure not drawn)")
+        _report(sim, out, summary, no_plot)
+        if movie:
+            click.echo(f"movie:       {_movie(out)}")
+
+
+def _run_checked(sim, out, stop):
+    """Run, turning every way a run can end early into one line and its exit status."""
+    from sphsim.output import failed_name
+    from sphsim.simulation import RunInterrupted, SimulationError
+
     try:
-        summary = _run_with_progress(sim, out, stop)
+        return _run_with_progress(sim, out, stop)
     except SimulationError as err:
         raise RunFailed(f"{err}. Failed state: {out / failed_name(sim.step)}; last good snapshot "
                         f"(t = {sim.last_snapshot_time:.6g}) kept in {out}") from None
@@ -216,30 +253,33 @@ def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, re
     except MemoryError:
         raise RunFailed(f"out of memory at step {sim.step}, t = {sim.time:.6g}; snapshots up to "
                         f"t = {sim.last_snapshot_time:.6g} kept in {out}") from None
+    except OSError as err:   # disk full, folder removed or made read-only mid-run
+        from sphsim.faults import describe_os_error
+
+        raise RunFailed(f"{describe_os_error(err, out)} at step {sim.step}, t = {sim.time:.6g}; "
+                        f"snapshots up to t = {sim.last_snapshot_time:.6g} kept in {out}") from None
+
+
+@contextlib.contextmanager
+def _locked(out):
+    from sphsim.lock import FolderLock, FolderLocked
+
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output.dir: {out} exists and is not a folder")
+    try:
+        lock = FolderLock(out).acquire()
+    except FolderLocked as err:
+        raise InputError(f"output.dir: {err}") from None
+    except OSError as err:
+        raise InputError(f"output.dir: cannot write to {out} ({err.strerror})") from None
+    try:
+        yield lock
     finally:
-        restore()
-    _report(sim, out, summary, no_plot)
-    if movie:
-        click.echo(f"movie:       {_movie(out)}")
+        lock.release()
 
 
 class Interrupted(OneLineError):
     exit_code = 130
-
-
-def _stop_on_signals():
-    """(stop, restore): SIGINT and SIGTERM only raise a flag that the run checks after each step."""
-    import signal
-
-    caught = []
-    previous = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum))
-                for sig in (signal.SIGINT, signal.SIGTERM)}
-
-    def restore():
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-
-    return (lambda: bool(caught)), restore
 
 
 def _checkpoint(out, scene):
@@ -248,8 +288,9 @@ def _checkpoint(out, scene):
     from sphsim.output import ResumeError, checkpoint
     from sphsim.simulation import check_resumable
 
+    warn = lambda message: click.echo(f"Warning: --resume: {message}", err=True)
     try:
-        snap = checkpoint(out)
+        snap = checkpoint(out, warn)
         check_resumable(scene, snap, out)
     except (ResumeError, SnapshotError) as err:
         raise InputError(f"--resume: {err}") from None
@@ -261,7 +302,7 @@ def _load(config, overrides, output, threads):
     from sphsim.scenes import load_scene
 
     if output is not None:
-        overrides = tuple(overrides) + (f"output.dir={output}",)
+        overrides = tuple(overrides) + (("output.dir", str(output)),)   # literal, not YAML
     try:
         scene = load_scene(config, list(overrides))
     except ConfigError as err:
@@ -344,7 +385,13 @@ def _report(sim, out, summary, no_plot):
 
         _agg()
         final = io.read_snapshot(snaps[-1])
-        figure = draw_snapshot(final, out / FINAL_FIGURE)
+        try:
+            figure = draw_snapshot(final, out / FINAL_FIGURE)
+        except OSError as err:
+            from sphsim.faults import describe_os_error
+
+            raise RunFailed(f"{describe_os_error(err, out / FINAL_FIGURE)}; the run itself is "
+                            f"complete in {out}") from None
         click.echo(f"figure:      {figure}")
         line = summary_line(final)
         if line:
@@ -356,6 +403,16 @@ def _agg():
     import matplotlib
 
     matplotlib.use("Agg")
+
+
+def _check_target(path, folder=False):
+    """An output path that cannot be written is bad input: one line, exit 2, before any work."""
+    from sphsim.faults import TargetError, check_file_target, check_folder_target
+
+    try:
+        (check_folder_target if folder else check_file_target)(path)
+    except TargetError as err:
+        raise InputError(f"--output: {err}") from None
 
 
 def _read(snapshot):
@@ -377,15 +434,24 @@ def plot(snapshot, output):
     _agg()
     snap = _read(snapshot)
     path = Path(output) if output else Path(snapshot).with_suffix(".png")
-    click.echo(f"figure: {draw_snapshot(snap, path)}")
+    _check_target(path)
+    try:
+        click.echo(f"figure: {draw_snapshot(snap, path)}")
+    except OSError as err:
+        from sphsim.faults import describe_os_error
+
+        raise RunFailed(describe_os_error(err, path)) from None
 
 
 @main.command()
 @click.argument("snapshot", type=click.Path(dir_okay=False))
 def info(snapshot):
     """Print time, particle count, dimension and the stored parameters of SNAPSHOT.h5."""
-    snap = _read(snapshot)
+    from sphsim.integrity import integrity_line
+
+    snap = _read(snapshot)   # every dataset read: Fletcher32 and the attributes' digest verified
     click.echo(f"file:       {snapshot}")
+    click.echo(f"integrity:  {integrity_line(snapshot, snap)}")
     click.echo(f"time:       {snap.time:.10g}")
     click.echo(f"step:       {snap.step}")
     click.echo(f"particles:  {snap.n}")

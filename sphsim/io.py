@@ -8,6 +8,8 @@
              Pressure, SmoothingLength, InternalEnergy, ParticleIDs
 /Parameters  attributes: the fully resolved scene, dotted keys, derived values included.
 A snapshot is written to a temporary name and renamed, so a reader never sees half a file.
+Datasets carry the Fletcher32 filter and /Header a digest of the attributes (sphsim.integrity),
+both verified on every read; any read or write fault is one line naming the file.
 """
 import os
 from collections.abc import Mapping
@@ -19,6 +21,7 @@ import h5py
 import numpy as np
 
 from sphsim.errors import SphsimError
+from sphsim import integrity
 
 FIELDS = {   # dataset name -> (Particles attribute, is a vector)
     "Coordinates": ("x", True),
@@ -42,6 +45,10 @@ RESTART_FIELDS = {
 
 class SnapshotError(SphsimError, ValueError):
     """A snapshot file that cannot be read; the message names the file and what is wrong."""
+
+
+class SnapshotWriteError(SphsimError, OSError):
+    """A snapshot that could not be written (nothing is left half-written): OSError(errno, cause, path)."""
 
 
 def datasets(data):
@@ -100,31 +107,47 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
     """Write state S at `time` to `path` atomically (temporary file, flush, fsync, rename).
 
     schedule: the run's position in its output schedule ({name: number}), kept in /Header as
-    sphsim_* attributes so a run can resume from this file.
+    sphsim_* attributes so a run can resume from this file. The file is built in memory and
+    written with plain file I/O: HDF5 never meets a disk error (after a failed write its state
+    is broken, and a later h5py call in the same process can crash), so a failure (disk full, the
+    folder gone) is a clean SnapshotWriteError naming `path`, and no temporary file is left.
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    image = _file_image(S, time, step, dim, parameters, schedule)
     try:
-        with h5py.File(tmp, "w") as f:
-            _write_header(f, S, time, step, dim)
-            for key, value in (schedule or {}).items():
-                f["Header"].attrs[f"sphsim_{key}"] = value
-            gas = f.create_group("PartType0")
-            for name, (attr, vector) in FIELDS.items():
-                arr = getattr(S, attr)
-                gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr)
-            for name, attr in RESTART_FIELDS.items():
-                gas.create_dataset(name, data=getattr(S, attr))
-            params = f.create_group("Parameters")
-            for key, value in parameters.items():
-                params.attrs[key] = _attr_value(value)
-            f.flush()
-        with open(tmp, "rb") as handle:
+        with open(tmp, "wb") as handle:
+            handle.write(image)
+            handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
+    except OSError as err:
+        raise SnapshotWriteError(err.errno or 0, err.strerror or str(err), str(path)) from None
     finally:
-        if tmp.exists():
-            tmp.unlink()
+        try:
+            tmp.unlink(missing_ok=True)
+        except OSError:
+            pass
+
+
+def _file_image(S, time, step, dim, parameters, schedule):
+    """The bytes of the snapshot file, built with HDF5's in-memory driver."""
+    with h5py.File(f"snapshot-{id(S)}", "w", driver="core", backing_store=False) as f:
+        _write_header(f, S, time, step, dim)
+        for key, value in (schedule or {}).items():
+            f["Header"].attrs[f"sphsim_{key}"] = value
+        gas = f.create_group("PartType0")
+        for name, (attr, vector) in FIELDS.items():
+            arr = getattr(S, attr)
+            gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr, fletcher32=True)
+        for name, attr in RESTART_FIELDS.items():
+            gas.create_dataset(name, data=getattr(S, attr), fletcher32=True)
+        params = f.create_group("Parameters")
+        for key, value in parameters.items():
+            params.attrs[key] = _attr_value(value)
+        integrity.seal(f)
+        f.flush()
+        return f.id.get_file_image()
 
 
 def _write_header(f, S, time, step, dim):
@@ -173,8 +196,8 @@ def read_snapshot(path):
             return _read(f, path)
     except SnapshotError:
         raise
-    except (OSError, KeyError, ValueError, TypeError) as err:
-        raise SnapshotError(f"{path}: not a readable sphsim snapshot ({err.__class__.__name__})") from None
+    except Exception as err:  # noqa: BLE001 -- damaged metadata raises anything (RuntimeError, ...)
+        raise SnapshotError(integrity.describe_read_error(path, err)) from None
 
 
 def _read(f, path):
@@ -182,6 +205,9 @@ def _read(f, path):
         if group not in f:
             raise SnapshotError(f"{path}: missing group /{group}")
     header, gas = f["Header"].attrs, f["PartType0"]
+    damaged = integrity.verify_attributes(f)
+    if damaged:
+        raise SnapshotError(f"{path}: damaged: {damaged}")
     for key in ("Time", "Dimension"):
         if key not in header:
             raise SnapshotError(f"{path}: /Header has no attribute {key}")

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from sphsim import approximation as ap
+from sphsim._figure import subplots
 
 KERNELS = (("cubic_spline", 1.2), ("gaussian", 1.1))   # (kernel, h / dx); the Gaussian's 5h cut at 5.5 dx
 # meets no lattice distance (at 5 dx, pairs on the cut get in or not by round-off, and show)
@@ -75,15 +76,15 @@ def disorder_errors(kernel, h_factor, nside):
 
 def approximation(quick, out):
     """Rows and figures of the approximation case."""
-    from sphsim.verify import _plt, row
+    from sphsim.verify import row
 
     started = time.perf_counter()
     sides, n_dis = ((16, 32, 64), 32) if quick else ((16, 32, 64, 128), 64)
     lat = {k: lattice_errors(k, f, sides) for k, f in KERNELS}
     dis = {k: disorder_errors(k, f, n_dis) for k, f in KERNELS}
     wall = time.perf_counter() - started
-    _lattice_figure(_plt(), lat, Path(out) / "approximation_h.png")
-    _disorder_figure(_plt(), dis, n_dis, Path(out) / "approximation_disorder.png")
+    _lattice_figure(lat, Path(out) / "approximation_h.png")
+    _disorder_figure(dis, n_dis, Path(out) / "approximation_disorder.png")
     rows = []
     for kernel, h_factor in KERNELS:
         e, h = lat[kernel]["estimate"], lat[kernel]["h"]
@@ -99,8 +100,8 @@ def approximation(quick, out):
     return rows
 
 
-def _lattice_figure(plt, lat, path):
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True, sharey=True)
+def _lattice_figure(lat, path):
+    fig, axes = subplots(1, 2, figsize=(10, 4), constrained_layout=True, sharey=True)
     for ax, (kernel, h_factor) in zip(axes, KERNELS):
         d = lat[kernel]
         h = np.array(d["h"])
@@ -114,11 +115,10 @@ def _lattice_figure(plt, lat, path):
     axes[0].set_ylabel("max error")
     axes[0].legend(fontsize=8)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
-def _disorder_figure(plt, dis, nside, path):
-    fig, axes = plt.subplots(2, 2, figsize=(10, 8.5), layout="constrained", sharex=True)
+def _disorder_figure(dis, nside, path):
+    fig, axes = subplots(2, 2, figsize=(10, 8.5), constrained_layout=True, sharex=True)
     floor = 1e-17   # exact zeros drawn on the axis floor
     for col, (kernel, _) in enumerate(KERNELS):
         for row_, field, ylabel in ((0, "constant", r"mean $|\nabla 1|\, h$"),
@@ -136,7 +136,6 @@ def _disorder_figure(plt, dis, nside, path):
                 transform=ax.transAxes)
     fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="outside lower center", ncol=2, fontsize=8)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def _conserved(sim):
@@ -160,7 +159,7 @@ def collision_1977(quick, out):
     the 1982 and the 1977 equations of motion: momentum and angular momentum drift."""
     from sphsim.config import load_scene
     from sphsim.simulation import Simulation
-    from sphsim.verify import _plt, row
+    from sphsim.verify import row
 
     sizes = ["star1.n=100", "star2.n=25", "collision.relax_time=3"] if quick else \
         ["star1.n=400", "star2.n=100", "collision.relax_time=10"]
@@ -176,12 +175,12 @@ def collision_1977(quick, out):
         case = f"collision, {effect}, N = {sim.state.m.size}"
         rows.append(row(case, "max |P - P0| / sum m|v|", curves[effect][1].max(), 0.0, wall))
         rows.append(row(case, "max |L - L0| / |L0|", curves[effect][2].max(), 0.0, wall))
-    _drift_figure(_plt(), curves, Path(out) / "collision_1977.png")
+    _drift_figure(curves, Path(out) / "collision_1977.png")
     return rows
 
 
-def _drift_figure(plt, curves, path):
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8), constrained_layout=True, sharey=True)
+def _drift_figure(curves, path):
+    fig, axes = subplots(1, 2, figsize=(10, 3.8), constrained_layout=True, sharey=True)
     names = dict(pressure="1982: $-\\sum m_j (P_i/\\rho_i^2 + P_j/\\rho_j^2) \\nabla W$",
                  pressure_1977="1977: $-(1/\\rho_i) \\sum (m_j/\\rho_j) P_j \\nabla W$")
     for effect, (t, dp, dl) in curves.items():
@@ -195,16 +194,15 @@ def _drift_figure(plt, curves, path):
         ax.grid(True, which="both", alpha=0.3)
     axes[0].legend(fontsize=8, loc="center right")
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def energy_forms(quick, out):
     """Sod tube, fixed dt and dt/2, u-form against e-form: total energy error over time, and
     the L1 errors at t = 0.2."""
     from sphsim.config import load_scene
-    from sphsim.plotting import shock_tube_errors
+    from sphsim.measures import shock_tube_errors
     from sphsim.simulation import Simulation, diagnostics
-    from sphsim.verify import _plt, record, row
+    from sphsim.verify import record, row
 
     n_left = 200 if quick else 400
     config = Path(__file__).parent / "configs" / "sod.yaml"
@@ -221,7 +219,7 @@ def energy_forms(quick, out):
             rows.append(row(case, "max |E - E0| / E0", curves[form, dt][1].max(), 0.0, wall))
             if dt == 0.001:
                 rows.append(row(case, "L1 density error", shock_tube_errors(_snapshot(sim))["density"], 0.0, wall))
-    _energy_figure(_plt(), curves, n_left, Path(out) / "energy_forms.png")
+    _energy_figure(curves, n_left, Path(out) / "energy_forms.png")
     return rows
 
 
@@ -233,8 +231,8 @@ def _snapshot(sim):
                     schedule={}, data={k: getattr(S, k) for k in S._fields})
 
 
-def _energy_figure(plt, curves, n_left, path):
-    fig, ax = plt.subplots(figsize=(6.4, 4), constrained_layout=True)
+def _energy_figure(curves, n_left, path):
+    fig, ax = subplots(figsize=(6.4, 4), constrained_layout=True)
     styles = {("internal", 0.002): "C0-", ("internal", 0.001): "C0--", ("total", 0.002): "C3-",
               ("total", 0.001): "C3--"}
     for (form, dt), (t, err) in curves.items():
@@ -246,7 +244,6 @@ def _energy_figure(plt, curves, n_left, path):
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.savefig(path, dpi=100)
-    plt.close(fig)
 
 
 def cases(quick):

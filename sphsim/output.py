@@ -40,7 +40,11 @@ def failed_name(step):
 def snapshot_files(directory):
     """The snapshots of the run in `directory`, in time order ([] if there is no such folder)."""
     directory = Path(directory)
-    return sorted(directory.glob(SNAPSHOT_GLOB)) if directory.is_dir() else []
+    if not directory.is_dir():
+        return []
+    from sphsim.integrity import snapshot_files as by_number
+
+    return by_number(directory)   # by number: snapshot_10000 after snapshot_9999
 
 
 def prepare(directory, overwrite=False):
@@ -66,17 +70,23 @@ def prepare(directory, overwrite=False):
         path.unlink(missing_ok=True)
 
 
-def checkpoint(directory):
-    """The snapshot to resume the run in `directory` from: the last complete snapshot, or
-    restart.h5 where that is further on."""
+def checkpoint(directory, warn=None):
+    """The snapshot to resume the run in `directory` from: the newest intact snapshot, or
+    restart.h5 where that is further on. A damaged latest snapshot falls back to the one before
+    (warn(message) says so); SnapshotError when none is intact."""
+    from sphsim.integrity import newest_intact
+
     out = Path(directory)
     snaps = snapshot_files(out)
     if not snaps:
         raise ResumeError(f"{out} holds no run (no {SNAPSHOT_GLOB})")
-    candidates = [snaps[-1]] + ([out / RESTART_FILE] if (out / RESTART_FILE).is_file() else [])
-    snap = max((io.read_snapshot(p) for p in candidates), key=lambda s: s.step)
+    restart = out / RESTART_FILE
+    path, snap, skipped = newest_intact(snaps, [restart] if restart.is_file() else [])
+    for message in skipped:
+        if warn is not None:
+            warn(f"{message}; resuming from {path.name} (t = {snap.time:.6g})")
     if not set(SCHEDULE_KEYS) <= set(snap.schedule):
-        raise ResumeError(f"{candidates[0]} has no run schedule (not written by sphsim run)")
+        raise ResumeError(f"{path} has no run schedule (not written by sphsim run)")
     return snap
 
 

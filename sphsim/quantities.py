@@ -46,7 +46,7 @@ class RunFolder:
         from sphsim.io import read_snapshot
         from sphsim.output import snapshot_files
 
-        return [read_snapshot(p) for p in snapshot_files(self.folder)]
+        return [read_snapshot(p) for p in snapshot_files(self.folder)]   # by number, not as text
 
     @property
     def final(self):

@@ -22,6 +22,7 @@ from sphsim.output import RESTART_FILE, OutputSchedule, RunWriter  # noqa: F401 
 from sphsim.particles import Particles
 from sphsim.physics import effect_module, eos_module
 from sphsim.scenes import scene_module
+from sphsim.validity import EnergyDrift, InvalidState, check_valid, extent_limit
 
 # Warn past 5x the Courant step: measured on damped collapses, 4.4x still converged, 9x did not.
 COURANT_WARN_FACTOR = 5.0
@@ -34,8 +35,10 @@ class SimulationError(SphsimError, RuntimeError):
 class RunInterrupted(SphsimError, RuntimeError):
     """The run was asked to stop (a signal); its state is in `path`."""
 
-    def __init__(self, path, step, time):
-        super().__init__(f"interrupted at step {step}, t = {time:.6g}; state saved in {path}")
+    def __init__(self, path, step, time, failed=None):
+        saved = f"state saved in {path}" if failed is None else \
+            f"the state could not be saved ({failed}), so the run resumes from its last snapshot"
+        super().__init__(f"interrupted at step {step}, t = {time:.6g}; {saved}")
         self.path, self.step, self.time = path, step, time
 
 
@@ -139,6 +142,7 @@ class Simulation:
         self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
         self.resumed_from, self.extra_outputs = start, {}
         self.last_snapshot_time, self.folder = None, None
+        self.extent_limit = None   # set from the state the first step starts from
         if start is not None:
             self._resume(start)
             return
@@ -264,6 +268,8 @@ class Simulation:
         """
         if self.finished:
             raise SimulationError(f"the run already reached t_end = {self.scene.time.t_end:g}")
+        if self.extent_limit is None:
+            self.extent_limit = extent_limit(self.state, self.scene.checks.max_extent)
         limit = self.courant_dt()
         dt, t_out = self.next_dt(limit), self.outputs.time(self._segment)
         if self.adaptive:
@@ -292,6 +298,10 @@ class Simulation:
             self._steps_in_segment += 1
         try:
             check_finite(self.state, self.step, self.time)
+            try:
+                check_valid(self.state, self.step, self.time, self.extent_limit)
+            except InvalidState as invalid:   # stops like a NaN: unphysical, not just inaccurate
+                raise SimulationError(str(invalid)) from None
         except SimulationError as err:
             if courant_number > self.scene.time.cfl and math.isfinite(courant_number):
                 limit = self.scene.time.cfl / courant_number * step_dt
@@ -334,17 +344,19 @@ class Simulation:
         writer = RunWriter(out, self.parameters(), self.scene.dim,
                            resume_step=first_step if resuming else None)
         started = clock.perf_counter()
+        first = diagnostics(self.state, self.forces)
+        drift = EnergyDrift(first, self.scene.checks.energy_drift, self.scene.effects)
         with writer:
             if not resuming:
-                writer.diagnostics(self.step, self.time, 0.0, diagnostics(self.state, self.forces))
+                writer.diagnostics(self.step, self.time, 0.0, first)
                 self._snapshot(writer)
-            self._loop(writer, on_step, warn, stop)
+            self._loop(writer, on_step, warn, stop, drift, out)
         (out / RESTART_FILE).unlink(missing_ok=True)
         return dict(steps=int(self.step) - first_step, wall=clock.perf_counter() - started,
                     snapshots=output.snapshot_files(out) if resuming else writer.snapshots,
                     diagnostics=writer.csv_path, resumed_at=first_step if resuming else None)
 
-    def _loop(self, writer, on_step, warn, stop):
+    def _loop(self, writer, on_step, warn, stop, drift, out):
         """Step to t_end: a diagnostics row per step, a snapshot at each output time."""
         warned, warned_h = warn is None, warn is None
         while not self.finished:
@@ -353,7 +365,10 @@ class Simulation:
             except SimulationError:
                 writer.write(output.failed_name(self.step), self.state, self.time, self.step)
                 raise
-            writer.diagnostics(self.step, self.time, dt, diagnostics(self.state, self.forces))
+            row = diagnostics(self.state, self.forces)
+            writer.diagnostics(self.step, self.time, dt, row)
+            if warn is not None and (message := drift.message(row, self.step, self.time)):
+                warn(message)
             if lands:
                 self._snapshot(writer)
             if not warned and (message := self.courant_warning()):
@@ -365,7 +380,12 @@ class Simulation:
             if on_step:
                 on_step(self)
             if stop is not None and not self.finished and stop():
-                path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
+                try:
+                    path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
+                except OSError as err:   # disk full: say so, the snapshots are still whole
+                    from sphsim.faults import describe_os_error
+
+                    raise RunInterrupted(None, self.step, self.time, describe_os_error(err, out)) from None
                 raise RunInterrupted(path, self.step, self.time)
 
     def _snapshot(self, writer):
