@@ -3,11 +3,19 @@
 /Header      Time, Dimension, NumPart_ThisFile, NumPart_Total, NumPart_Total_HighWord (six
              entries, gas first), MassTable (six zeros: masses are per particle),
              NumFilesPerSnapshot, BoxSize, Step, plus the zeros GADGET readers expect
-             (Redshift, Omega0, OmegaLambda, HubbleParam, Flag_*).
+             (Redshift, Omega0, OmegaLambda, HubbleParam, Flag_*); KernelName and
+             KernelSupportRadius (the kernel's support radius in units of h).
 /PartType0   Coordinates, Velocities, Accelerations (N x 3, unused axes zero), Masses, Density,
              Pressure, SmoothingLength, InternalEnergy, ParticleIDs
 /Parameters  attributes: the fully resolved scene, dotted keys, derived values included.
 A snapshot is written to a temporary name and renamed, so a reader never sees half a file.
+
+SmoothingLength is the radius where the kernel reaches zero, KernelSupportRadius x h (2h for
+the cubic spline and Wendland C2, 3h for the truncated Gaussian), because GADGET readers (yt,
+SPLASH's GADGET format) take it so. sphsim's h itself is kept exactly in KernelH (h x 3 / 3 is
+not always h in floating point, and a resumed run must be bitwise the same); read_snapshot
+returns h under "h" either way, so nothing else in sphsim sees the convention. A file without
+KernelSupportRadius (written before it, or by another code) is read with SmoothingLength = h.
 """
 import os
 from dataclasses import dataclass
@@ -34,6 +42,16 @@ RESTART_FIELDS = {
     "SoundSpeed": "cs",
     "SignalSpeed": "vsig",
 }
+SUPPORT_ATTR, KERNEL_ATTR, EXACT_H = "KernelSupportRadius", "KernelName", "KernelH"
+
+
+def kernel_support(parameters):
+    """(kernel name, support radius / h) of the run the parameters describe (cubic spline
+    for parameters without a kernel: GADGET's own)."""
+    from sphsim.kernels import KERNELS, kernel_module
+
+    name = parameters.get("kernel.kind", "cubic_spline")
+    return name, float(kernel_module(name).SUPPORT) if name in KERNELS else 1.0
 
 
 class SnapshotError(ValueError):
@@ -72,11 +90,14 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
             for key, value in (schedule or {}).items():
                 f["Header"].attrs[f"sphsim_{key}"] = value
             gas = f.create_group("PartType0")
+            kernel, support = kernel_support(parameters)
+            f["Header"].attrs[KERNEL_ATTR], f["Header"].attrs[SUPPORT_ATTR] = kernel, support
             for name, (attr, vector) in FIELDS.items():
-                arr = getattr(S, attr)
+                arr = getattr(S, attr) * support if attr == "h" else getattr(S, attr)
                 gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr)
             for name, attr in RESTART_FIELDS.items():
                 gas.create_dataset(name, data=getattr(S, attr))
+            gas.create_dataset(EXACT_H, data=S.h)
             params = f.create_group("Parameters")
             for key, value in parameters.items():
                 params.attrs[key] = _attr_value(value)
@@ -160,8 +181,10 @@ def _read(f, path):
                                 f"expected {want[::-1]}")
     if not np.all(np.isfinite(data["x"])):
         raise SnapshotError(f"{path}: /PartType0/Coordinates holds NaN or Inf")
+    data["h"] = gas[EXACT_H][()] if EXACT_H in gas else data["h"] / float(header.get(SUPPORT_ATTR, 1.0))
     for name, attr in RESTART_FIELDS.items():
         data[attr] = gas[name][()] if name in gas else np.zeros(n)
+    for name, attr in [*RESTART_FIELDS.items(), (EXACT_H, "h")]:
         if data[attr].shape != (n,):
             raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape}, expected ({n},)")
     params = {k: _from_attr(v) for k, v in f["Parameters"].attrs.items()} if "Parameters" in f else {}

@@ -194,8 +194,18 @@ def _amplitudes(x, y, h, weight, table, support, xmin, ymin, dx, dy, normalise, 
             for a in range(a0, a1 + 1):
                 rx = xmin + (a + 0.5) * ddx - x[j]
                 total += _lookup(table, scale, (rx * rx + ry * ry) * hinv2)
-        amp[j] = weight[j] / (total * ddx * ddy) if total > 0.0 else 0.0
+        # Smaller than even the finest sub-grid (r < pixel / 256): all of it in one pixel,
+        # flagged by a negative amplitude.
+        amp[j] = weight[j] / (total * ddx * ddy) if total > 0.0 else -weight[j] / (dx * dy)
     return amp
+
+
+@jit
+def _deposit_point(image, x, y, value, xmin, ymin, dx, dy, r0, r1):
+    """Add value to the pixel holding (x, y), if that pixel is in rows [r0, r1)."""
+    ix, iy = math.floor((x - xmin) / dx), math.floor((y - ymin) / dy)
+    if r0 <= iy < r1 and 0 <= ix < image.shape[1]:
+        image[iy, ix] += value
 
 
 @jit(parallel=True)
@@ -211,6 +221,9 @@ def _deposit(image, x, y, dz, h, amp, table, support, xmin, ymin, dx, dy, rows):
         for j in range(lo, hi):
             r = support * h[j]
             if r * r <= dz[j] * dz[j] or amp[j] == 0.0:
+                continue
+            if amp[j] < 0.0:
+                _deposit_point(image, x[j], y[j], -amp[j], xmin, ymin, dx, dy, r0, r1)
                 continue
             s = _subsamples(r, dx, dy)
             ddx, ddy = dx / s, dy / s
