@@ -166,20 +166,30 @@ def sweep(sweep_file, scheduler, workers, output, threads, retry_failed, plot_di
 @click.argument("directory", type=click.Path(file_okay=False))
 @click.option("--output", "-o", type=click.Path(dir_okay=False), help="Movie path (default: DIR/movie.mp4 or .gif).")
 @click.option("--fps", type=click.IntRange(min=1), default=12, show_default=True)
-def movie(directory, output, fps):
+@click.option("--render", "rendered", is_flag=True,
+              help="Frames of the rendered density (one colour scale for all) instead of particles.")
+def movie(directory, output, fps, rendered):
     """Turn the snapshots in DIRECTORY into an MP4 (with ffmpeg) or an animated GIF."""
-    click.echo(f"movie:       {_movie(Path(directory), output, fps)}")
+    click.echo(f"movie:       {_movie(Path(directory), output, fps, rendered)}")
 
 
-def _movie(directory, output=None, fps=12):
+def _movie(directory, output=None, fps=12, rendered=False):
     from sphsim.io import SnapshotError
     from sphsim.movie import MovieError, make_movie, snapshot_files
+    from sphsim.render import RenderError
 
     if not snapshot_files(directory):
         raise InputError(f"{directory}: no snapshot_*.h5 files to make a movie of")
     try:
-        return make_movie(directory, output, fps)
-    except (SnapshotError, MovieError) as err:
+        if not rendered:
+            return make_movie(directory, output, fps)
+        with click.progressbar(length=2 * len(snapshot_files(directory)), label="rendering, encoding",
+                               file=sys.stderr) as bar:
+            def on_frame(done, total):
+                bar.length = total   # the movie keeps at most 100 frames of the files
+                bar.update(done - bar.pos)
+            return make_movie(directory, output, fps, render=True, on_frame=on_frame)
+    except (SnapshotError, MovieError, RenderError) as err:
         raise InputError(str(err)) from None
 
 
@@ -386,15 +396,42 @@ def _read(snapshot):
 
 
 @main.command()
-@click.argument("snapshot", type=click.Path(dir_okay=False))
-@click.option("--output", "-o", type=click.Path(dir_okay=False), help="PNG path (default: beside the snapshot).")
-def plot(snapshot, output):
-    """Draw the particles/profile figure of SNAPSHOT.h5."""
+@click.argument("snapshot", type=click.Path())
+@click.option("--output", "-o", type=click.Path(dir_okay=False),
+              help="PNG path (default: beside the snapshot; DIR/diagnostics.png for a run folder).")
+@click.option("--render", "quantity", is_flag=False, flag_value="density", default=None, metavar="[QUANTITY]",
+              help="Render QUANTITY (default density) by kernel interpolation; toy stars also "
+                   "get the map of rendered minus exact density.")
+def plot(snapshot, output, quantity):
+    """Draw the particles/profile figure of SNAPSHOT.h5, or with a run folder the diagnostics over time."""
+    if Path(snapshot).is_dir():
+        return _plot_diagnostics(Path(snapshot), output)
     from sphsim.plotting import draw_snapshot
 
     snap = _read(snapshot)
     path = Path(output) if output else Path(snapshot).with_suffix(".png")
-    click.echo(f"figure: {draw_snapshot(snap, path)}")
+    if quantity is None:
+        click.echo(f"figure: {draw_snapshot(snap, path)}")
+        return
+    from sphsim.figures import render_figure, save_figure
+    from sphsim.render import RenderError
+
+    try:
+        click.echo(f"figure: {save_figure(render_figure(snap, quantity), path)}")
+    except RenderError as err:
+        raise InputError(f"{snapshot}: {err}") from None
+
+
+def _plot_diagnostics(directory, output):
+    from sphsim.figures import diagnostics_figure, save_figure
+
+    if not (directory / "diagnostics.csv").is_file():
+        raise InputError(f"{directory}: no diagnostics.csv (not a run folder)")
+    try:
+        fig = diagnostics_figure(directory)
+    except (ValueError, KeyError) as err:
+        raise InputError(f"{directory}/diagnostics.csv: not readable ({err})") from None
+    click.echo(f"figure: {save_figure(fig, Path(output) if output else directory / 'diagnostics.png')}")
 
 
 @main.command()

@@ -25,12 +25,16 @@ def snapshot_files(directory):
     return sorted(Path(directory).glob("snapshot_*.h5"))
 
 
-def _frames(paths, max_frames):
+def _chosen(paths, max_frames):
     step = max(1, -(-len(paths) // max_frames))   # ceil: never more than max_frames
     chosen = paths[::step]
     if chosen[-1] != paths[-1]:
         chosen.append(paths[-1])
-    return [read_snapshot(p) for p in chosen]
+    return chosen
+
+
+def _frames(paths, max_frames):
+    return [read_snapshot(p) for p in _chosen(paths, max_frames)]
 
 
 def _limits(values, margin=0.05):
@@ -45,9 +49,11 @@ def _xy(snap):
     return (x[0], snap.data["rho"]) if snap.dim == 1 else (x[0], x[1])
 
 
-def make_movie(directory, output=None, fps=12, max_frames=100):
-    """Write the movie of the snapshots in `directory`; returns its path."""
-    snaps = _frames(snapshot_files(directory), max_frames)
+def make_movie(directory, output=None, fps=12, max_frames=100, render=False, on_frame=None):
+    """Write the movie of the snapshots in `directory`; returns its path.
+
+    render: frames of the rendered density (sphsim.render_movie) instead of the particles;
+    on_frame(k, total) is called after each rendered frame is encoded."""
     path = Path(output) if output else Path(directory) / ("movie.mp4" if shutil.which("ffmpeg") else "movie.gif")
     if path.suffix == ".gif":
         writer_cls = animation.PillowWriter
@@ -56,6 +62,11 @@ def make_movie(directory, output=None, fps=12, max_frames=100):
     else:
         raise MovieError(f"{path}: writing {path.suffix or 'this format'} needs ffmpeg; "
                          "install it or ask for a .gif")
+    if render:
+        from sphsim.render_movie import write_render_movie
+
+        return write_render_movie(_chosen(snapshot_files(directory), max_frames), path, writer_cls, fps, on_frame)
+    snaps = _frames(snapshot_files(directory), max_frames)
     coords = [_xy(s) for s in snaps]
     rho = np.concatenate([s.data["rho"] for s in snaps])
     fig, ax = plt.subplots(figsize=(6, 5.4), constrained_layout=True)

@@ -82,7 +82,12 @@ def _star_figure(snapshot):
     """Particles coloured by density beside the radial profile against the exact star."""
     x, rho, dim = snapshot.data["x"], snapshot.data["rho"], snapshot.dim
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
-    _particles_panel(left, x, rho, dim)
+    from sphsim.figures import RENDER_ABOVE, render_panel
+
+    if dim > 1 and snapshot.n > RENDER_ABOVE:   # a scatter of that many is an overdrawn blob
+        render_panel(left, snapshot)
+    else:
+        _particles_panel(left, x, rho, dim)
     _profile_panel(right, x, rho, snapshot)
     kernel = snapshot.parameters.get("kernel.kind", "?")
     fig.suptitle(f"t = {snapshot.time:.4g}   N = {snapshot.n}   {dim}D   kernel: {kernel}")

@@ -1,0 +1,172 @@
+"""Figures built on sphsim.render, and a run's diagnostics over time. Each returns a matplotlib
+Figure and leaves the backend alone (the CLI picks one; a notebook keeps its own).
+
+- render_figure(snapshot): the rendered field; for a toy star also the map of the rendered
+  density minus the exact star's, so a student sees where the SPH star departs from theory.
+- render_panel(ax, snapshot): the rendered density on one axes (the end-of-run figure uses it
+  in place of the particle scatter above RENDER_ABOVE particles).
+- diagnostics_figure(folder): energies and the relative drift of the total, momentum and
+  angular momentum, and the time step, from the run's diagnostics.csv.
+"""
+import csv
+import os
+from pathlib import Path
+
+import numpy as np
+
+from sphsim.analytic import toy_star_density
+from sphsim.render import render
+
+# From N = 2000 the end-of-run scatter's markers are at their smallest (2 pt^2 at N >= 2000,
+# plotting.py) and cover one another, so the picture shows whichever particle was drawn last;
+# rendering that many particles at 400^2 pixels takes milliseconds.
+RENDER_ABOVE = 2000
+PIXELS = 400
+LABELS = {"density": "density", "u": "internal energy", "P": "pressure", "speed": "speed",
+          "h": "smoothing length"}
+
+
+def save_figure(fig, path, dpi=110):
+    """Write fig to path as PNG atomically (temporary name, then rename); returns the path."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        tmp.unlink(missing_ok=True)
+    return path
+
+
+def exact_star(parameters):
+    """(lambda, k, n, R) of the exact star a snapshot's parameters describe, or None."""
+    keys = ("exact.lambda", "exact.k", "exact.n", "exact.radius")
+    if not all(isinstance(parameters.get(k), (int, float)) for k in keys):
+        return None
+    return tuple(float(parameters[k]) for k in keys)
+
+
+def exact_image(star, dim, X, Y, centre=(0.0, 0.0)):
+    """The exact star at pixel centres: rho(r) in 2D, the column int rho dz in 3D."""
+    radius = star[-1]
+    R = np.hypot(X - centre[0], Y - centre[1])
+    if dim == 2:
+        return toy_star_density(R, *star)
+    half = np.sqrt(np.clip(radius**2 - R**2, 0.0, None))
+    nodes, weights = np.polynomial.legendre.leggauss(64)
+    z = half[..., None] * nodes
+    return half * np.sum(weights * toy_star_density(np.sqrt(R[..., None] ** 2 + z**2), *star), axis=-1)
+
+
+def pixel_centres(extent, shape):
+    ny, nx = shape
+    xmin, xmax, ymin, ymax = extent
+    return np.meshgrid(xmin + (np.arange(nx) + 0.5) * (xmax - xmin) / nx,
+                       ymin + (np.arange(ny) + 0.5) * (ymax - ymin) / ny)
+
+
+def render_panel(ax, snapshot, quantity="density", pixels=PIXELS, extent=None, **imshow):
+    """Draw the rendered `quantity` on ax with a colour bar; returns (image, extent)."""
+    image, extent = render(snapshot, quantity, pixels=pixels, extent=extent)
+    shown = ax.imshow(image, origin="lower", extent=extent, cmap=imshow.pop("cmap", "viridis"),
+                      interpolation="nearest", **imshow)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    column = snapshot.dim == 3
+    name = LABELS.get(quantity, quantity)
+    ax.set_title(f"rendered {name}" + (" (column along z)" if column else ""))
+    ax.figure.colorbar(shown, ax=ax, label=(f"column {name} (per unit area)" if column else name))
+    return image, extent
+
+
+def render_figure(snapshot, quantity="density", pixels=PIXELS):
+    """The rendered field; beside it, for a toy star's density, rendered minus exact."""
+    import matplotlib.pyplot as plt
+
+    star = exact_star(snapshot.parameters) if quantity in ("density", "rho", "Density") else None
+    fig, axes = plt.subplots(1, 2 if star else 1, figsize=(11.5, 4.8) if star else (6.2, 5),
+                             constrained_layout=True, squeeze=False)
+    image, extent = render_panel(axes[0, 0], snapshot, quantity, pixels)
+    if star:
+        _difference_panel(axes[0, 1], snapshot, image, extent, star)
+    fig.suptitle(f"t = {snapshot.time:.4g}   N = {snapshot.n}   {snapshot.dim}D   "
+                 f"kernel: {snapshot.parameters.get('kernel.kind', '?')}   {image.shape[1]}^2 pixels")
+    return fig
+
+
+def _difference_panel(ax, snapshot, image, extent, star):
+    """(rendered - exact) / exact peak, with the star's R and 0.8 R, and the pixel L1 error."""
+    X, Y = pixel_centres(extent, image.shape)
+    exact = exact_image(star, snapshot.dim, X, Y)
+    peak = float(exact.max())
+    diff = (image - exact) / peak
+    limit = float(np.percentile(np.abs(diff), 99.5)) or 1e-3
+    shown = ax.imshow(diff, origin="lower", extent=extent, cmap="RdBu_r", vmin=-limit, vmax=limit,
+                      interpolation="nearest")
+    from matplotlib.patches import Circle
+
+    radius = star[-1]
+    for r, style in ((radius, "-"), (0.8 * radius, ":")):
+        ax.add_patch(Circle((0, 0), r, fill=False, ec="0.3", ls=style, lw=0.8))
+    inside = np.hypot(X, Y) < 0.8 * radius
+    l1 = np.abs(image - exact)[inside].sum() / exact[inside].sum()
+    ax.text(0.02, 0.97, f"pixel L1 error (r < 0.8 R): {l1:.2%}", transform=ax.transAxes, va="top",
+            bbox=dict(fc="white", ec="0.7"))
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    what = "column density" if snapshot.dim == 3 else "density"
+    ax.set_title(f"rendered - exact toy star {what}")
+    ax.figure.colorbar(shown, ax=ax, label=f"difference / exact central {what}")
+
+
+def read_diagnostics_csv(folder):
+    """The columns of folder/diagnostics.csv as float arrays, by header name."""
+    path = Path(folder) / "diagnostics.csv"
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if len(rows) < 2:
+        raise ValueError(f"{path}: no diagnostics rows")
+    header, body = rows[0], np.array(rows[1:], dtype=float)
+    return {name: body[:, k] for k, name in enumerate(header)}
+
+
+def diagnostics_figure(folder):
+    """Energies and the total's relative drift, momentum and angular momentum, dt, over time."""
+    import matplotlib.pyplot as plt
+
+    d = read_diagnostics_csv(folder)
+    t = d["time"]
+    fig, axes = plt.subplots(2, 2, figsize=(11, 7.5), constrained_layout=True, sharex=True)
+    energy, drift, momentum, step = axes.flat
+    for key, label in (("kinetic_energy", "kinetic"), ("internal_energy", "internal"),
+                       ("potential_energy", "potential"), ("total_energy", "total")):
+        energy.plot(t, d[key], label=label, lw=2 if key == "total_energy" else 1.2)
+    energy.set_ylabel("energy")
+    energy.legend(loc="best")
+    energy.set_title("energies")
+    e0 = d["total_energy"][0]
+    drift.plot(t, (d["total_energy"] - e0) / (abs(e0) or 1.0), "k-", lw=1.2)
+    drift.set_ylabel("(E - E(0)) / |E(0)|")
+    drift.set_title("relative drift of the total energy")
+    for key, label in (("momentum_x", "p_x"), ("momentum_y", "p_y"), ("momentum_z", "p_z"),
+                       ("angular_momentum_z", "L_z")):
+        momentum.plot(t, d[key], label=label, lw=1.2, ls="--" if key.startswith("angular") else "-")
+    momentum.set_ylabel("total momentum, angular momentum")
+    momentum.set_title("momentum and angular momentum (about the origin)")
+    momentum.legend(loc="best")
+    steps, dts = t[1:], d["dt"][1:]     # row 0 is the initial state (dt = 0)
+    step.plot(steps, dts, "-", lw=1.2)
+    if dts.size and dts.min() > 0 and dts.max() > 3 * dts.min():
+        step.set_yscale("log")
+    elif dts.size:   # a fixed dt: no 1e-14 offset axis, just the value
+        step.ticklabel_format(axis="y", useOffset=False)
+        step.set_ylim(0.0, 1.25 * float(dts.max()) or 1.0)
+    step.set_ylabel("dt")
+    step.set_title(f"time step ({int(d['step'][-1])} steps)")
+    for ax in (momentum, step):
+        ax.set_xlabel("time")
+    fig.suptitle(f"{Path(folder).name}: diagnostics over time")
+    return fig
