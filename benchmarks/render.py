@@ -16,7 +16,7 @@ import time
 import numba
 import numpy as np
 
-from sphsim.render import kernel_table, render_arrays
+from sphsim.rendering import kernel_table, render_arrays
 
 
 def case(dim, n, pixels, repeat, rng):

@@ -176,7 +176,7 @@ def movie(directory, output, fps, rendered):
 def _movie(directory, output=None, fps=12, rendered=False):
     from sphsim.io import SnapshotError
     from sphsim.movie import MovieError, make_movie, snapshot_files
-    from sphsim.render import RenderError
+    from sphsim.rendering import RenderError
 
     if not snapshot_files(directory):
         raise InputError(f"{directory}: no snapshot_*.h5 files to make a movie of")
@@ -414,7 +414,7 @@ def plot(snapshot, output, quantity):
         click.echo(f"figure: {draw_snapshot(snap, path)}")
         return
     from sphsim.figures import render_figure, save_figure
-    from sphsim.render import RenderError
+    from sphsim.rendering import RenderError
 
     try:
         click.echo(f"figure: {save_figure(render_figure(snap, quantity), path)}")

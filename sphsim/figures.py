@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from sphsim.analytic import toy_star_density
-from sphsim.render import render
+from sphsim.rendering import render
 
 # From N = 2000 the end-of-run scatter's markers are at their smallest (2 pt^2 at N >= 2000,
 # plotting.py) and cover one another, so the picture shows whichever particle was drawn last;

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from sphsim.io import kernel_support, read_snapshot
-from sphsim.render import default_extent, render
+from sphsim.rendering import default_extent, render
 
 PIXELS = 360   # frames are 5.5 in at 90 dpi: about one pixel of the render per screen pixel
 

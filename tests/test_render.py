@@ -9,7 +9,7 @@ from sphsim import io
 from sphsim.analytic import profile_l1_error, toy_star_density
 from sphsim.kernels import KERNELS, kernel_module
 from sphsim.particles import new_particles
-from sphsim.render import RenderError, kernel_table, render
+from sphsim.rendering import RenderError, kernel_table, render
 
 import naive
 from helpers import scene
@@ -207,3 +207,10 @@ def test_bad_render_requests_name_the_problem(short_run, tmp_path):
     one_d = write_star(tmp_path / "line.h5", 1, 20, 0.1)
     with pytest.raises(RenderError, match="2D or 3D snapshot, this one is 1D"):
         render(one_d)
+
+
+def test_sphsim_render_is_the_function_even_after_its_module_is_imported():
+    import sphsim
+    import sphsim.figures  # noqa: F401  (imports sphsim.rendering)
+
+    assert sphsim.render is render and callable(sphsim.yt_load)

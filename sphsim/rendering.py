@@ -1,4 +1,4 @@
-"""Kernel-interpolated pictures of a snapshot: the smoothed field on a pixel grid.
+"""Kernel-interpolated pictures of a snapshot (sphsim.render): the smoothed field on a pixel grid.
 
     image, extent = render(snapshot, "density", pixels=512)
 
