@@ -103,15 +103,18 @@ def _difference_panel(ax, snapshot, image, extent, star):
     exact = exact_image(star, snapshot.dim, X, Y)
     peak = float(exact.max())
     diff = (image - exact) / peak
-    limit = float(np.percentile(np.abs(diff), 99.5)) or 1e-3
+    radius = star[-1]
+    inside = np.hypot(X, Y) < 0.8 * radius
+    # Scaled to the interior, where the star should match; the surface (|diff| ~5%, SPH's
+    # smoothed edge) saturates rather than washing the interior out.
+    limit = 2.0 * float(np.percentile(np.abs(diff[inside]), 99)) if inside.any() else 0.0
+    limit = limit or float(np.abs(diff).max()) or 1e-3
     shown = ax.imshow(diff, origin="lower", extent=extent, cmap="RdBu_r", vmin=-limit, vmax=limit,
                       interpolation="nearest")
     from matplotlib.patches import Circle
 
-    radius = star[-1]
     for r, style in ((radius, "-"), (0.8 * radius, ":")):
         ax.add_patch(Circle((0, 0), r, fill=False, ec="0.3", ls=style, lw=0.8))
-    inside = np.hypot(X, Y) < 0.8 * radius
     l1 = np.abs(image - exact)[inside].sum() / exact[inside].sum()
     ax.text(0.02, 0.97, f"pixel L1 error (r < 0.8 R): {l1:.2%}", transform=ax.transAxes, va="top",
             bbox=dict(fc="white", ec="0.7"))
@@ -119,7 +122,7 @@ def _difference_panel(ax, snapshot, image, extent, star):
     ax.set_ylabel("y")
     what = "column density" if snapshot.dim == 3 else "density"
     ax.set_title(f"rendered - exact toy star {what}")
-    ax.figure.colorbar(shown, ax=ax, label=f"difference / exact central {what}")
+    ax.figure.colorbar(shown, ax=ax, extend="both", label=f"difference / exact central {what}")
 
 
 def read_diagnostics_csv(folder):
