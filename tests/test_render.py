@@ -193,6 +193,9 @@ def test_smoothing_length_on_disk_is_the_support_radius_and_h_reads_back_exactly
         del f["PartType0/KernelH"]       # as another code would write it: h from the support
     assert np.all(snap.data["h"] == 0.1 / 3.0)
     np.testing.assert_allclose(io.read_snapshot(tmp_path / "s.h5").data["h"], 0.1 / 3.0, rtol=1e-15)
+    with h5py.File(tmp_path / "s.h5", "r+") as f:
+        del f["Header"].attrs["KernelSupportRadius"]   # a file from before the convention
+    np.testing.assert_array_equal(io.read_snapshot(tmp_path / "s.h5").data["h"], 3.0 * (0.1 / 3.0))
 
 
 def test_bad_render_requests_name_the_problem(short_run, tmp_path):
