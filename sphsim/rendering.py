@@ -228,16 +228,13 @@ def _deposit(image, x, y, dz, h, amp, table, support, xmin, ymin, dx, dy, rows):
             s = _subsamples(r, dx, dy)
             ddx, ddy = dx / s, dy / s
             c, hinv2 = amp[j] / (s * s), 1.0 / (h[j] * h[j])
-            _, _, b0, b1 = _footprint(j, x, y, r, s, xmin, ymin, ddx, ddy)
+            a0, a1, b0, b1 = _footprint(j, x, y, r, s, xmin, ymin, ddx, ddy)
+            a0, a1 = max(a0, 0), min(a1, nx * s - 1)
             for b in range(max(b0, r0 * s), min(b1, r1 * s - 1) + 1):
                 ry = ymin + (b + 0.5) * ddy - y[j]
-                chord2 = r * r - ry * ry - dz[j] * dz[j]
-                if chord2 <= 0.0:
+                base = (ry * ry + dz[j] * dz[j]) * hinv2
+                if base >= support * support:
                     continue
-                base, chord = (ry * ry + dz[j] * dz[j]) * hinv2, math.sqrt(chord2)
-                # only the samples inside the support circle on this row
-                a0 = max(math.floor((x[j] - chord - xmin) / ddx), 0)
-                a1 = min(math.floor((x[j] + chord - xmin) / ddx), nx * s - 1)
                 row = b // s
                 pix, sub = a0 // s, a0 % s
                 rx = xmin + (a0 + 0.5) * ddx - x[j]
