@@ -402,7 +402,8 @@ def _read(snapshot):
 @click.option("--render", "quantity", is_flag=False, flag_value="density", default=None, metavar="[QUANTITY]",
               help="Render QUANTITY (default density) by kernel interpolation; toy stars also "
                    "get the map of rendered minus exact density.")
-def plot(snapshot, output, quantity):
+@click.option("--scatter", is_flag=True, help="Particle scatter at any N (rendered above N = 2000 otherwise).")
+def plot(snapshot, output, quantity, scatter):
     """Draw the particles/profile figure of SNAPSHOT.h5, or with a run folder the diagnostics over time."""
     if Path(snapshot).is_dir():
         return _plot_diagnostics(Path(snapshot), output)
@@ -411,7 +412,7 @@ def plot(snapshot, output, quantity):
     snap = _read(snapshot)
     path = Path(output) if output else Path(snapshot).with_suffix(".png")
     if quantity is None:
-        click.echo(f"figure: {draw_snapshot(snap, path)}")
+        click.echo(f"figure: {draw_snapshot(snap, path, scatter)}")
         return
     from sphsim.figures import render_figure, save_figure
     from sphsim.rendering import RenderError

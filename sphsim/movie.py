@@ -53,7 +53,7 @@ def make_movie(directory, output=None, fps=12, max_frames=100, render=False, on_
     """Write the movie of the snapshots in `directory`; returns its path.
 
     render: frames of the rendered density (sphsim.render_movie) instead of the particles;
-    on_frame(k, total) is called after each rendered frame is encoded."""
+    on_frame(done, total) is called after each frame is rendered and after each is encoded."""
     path = Path(output) if output else Path(directory) / ("movie.mp4" if shutil.which("ffmpeg") else "movie.gif")
     if path.suffix == ".gif":
         writer_cls = animation.PillowWriter

@@ -64,12 +64,13 @@ def summary_line(snapshot):
     return f"density profile vs exact toy star: relative L1 error {error:.3%} (r < 0.8 R)"
 
 
-def draw_snapshot(snapshot, path):
-    """Save the figure of `snapshot` to `path` (PNG, written atomically)."""
+def draw_snapshot(snapshot, path, scatter=False):
+    """Save the figure of `snapshot` to `path` (PNG, written atomically); scatter: the particle
+    scatter at any N (else rendered above figures.RENDER_ABOVE)."""
     if snapshot.parameters.get("scene") == "shock_tube":
         fig = _shock_tube_figure(snapshot)
     else:
-        fig = _star_figure(snapshot)
+        fig = _star_figure(snapshot, scatter)
     path = Path(path)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
     fig.savefig(tmp, dpi=110)
@@ -78,13 +79,13 @@ def draw_snapshot(snapshot, path):
     return path
 
 
-def _star_figure(snapshot):
-    """Particles coloured by density beside the radial profile against the exact star."""
+def _star_figure(snapshot, scatter=False):
+    """Particles coloured by density (rendered above RENDER_ABOVE) beside the radial profile."""
     x, rho, dim = snapshot.data["x"], snapshot.data["rho"], snapshot.dim
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
     from sphsim.figures import RENDER_ABOVE, render_panel
 
-    if dim > 1 and snapshot.n > RENDER_ABOVE:   # a scatter of that many is an overdrawn blob
+    if dim > 1 and snapshot.n > RENDER_ABOVE and not scatter:   # such a scatter is an overdrawn blob
         render_panel(left, snapshot)
     else:
         _particles_panel(left, x, rho, dim)

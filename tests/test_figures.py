@@ -78,6 +78,10 @@ def test_end_of_run_figure_renders_above_the_threshold(tmp_path):
         left = _star_figure(io.read_snapshot(tmp_path / "s.h5")).axes[0]
         assert (len(left.images) == 1) == (n > RENDER_ABOVE)
         assert (len(left.collections) == 1) == (n <= RENDER_ABOVE)
+    scattered = _star_figure(io.read_snapshot(tmp_path / "s.h5"), scatter=True).axes[0]
+    assert len(scattered.collections) == 1 and not scattered.images     # the scatter stays available
+    result = invoke("plot", tmp_path / "s.h5", "--scatter", "-o", tmp_path / "scatter.png")
+    assert result.exit_code == 0, result.output
 
 
 def test_movie_render_has_one_extent_and_a_progress_bar(short_run, tmp_path):
