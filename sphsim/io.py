@@ -11,8 +11,8 @@
 A snapshot is written to a temporary name and renamed, so a reader never sees half a file.
 
 SmoothingLength is the radius where the kernel reaches zero, KernelSupportRadius x h (2h for
-the cubic spline and Wendland C2, 3h for the truncated Gaussian), because GADGET readers (yt,
-SPLASH's GADGET format) take it so. sphsim's h itself is kept exactly in KernelH (h x 3 / 3 is
+the cubic spline and Wendland C2, 3h for the truncated Gaussian), because that is what yt
+takes a GADGET SmoothingLength to be. sphsim's h itself is kept exactly in KernelH (h x 3 / 3 is
 not always h in floating point, and a resumed run must be bitwise the same); read_snapshot
 returns h under "h" either way, so nothing else in sphsim sees the convention. A file without
 KernelSupportRadius (written before it, or by another code) is read with SmoothingLength = h.
