@@ -30,6 +30,11 @@ _PUBLIC = {
     "RunInterrupted": "sphsim.simulation",
     "OutputError": "sphsim.output",
     "ResumeError": "sphsim.output",
+    # Rendering and yt (issue 15)
+    "render": "sphsim.rendering",
+    "yt_load": "sphsim.interop",
+    "render_figure": "sphsim.figures",
+    "diagnostics_figure": "sphsim.figures",
 }
 __all__ = sorted(_PUBLIC)
 

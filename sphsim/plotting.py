@@ -13,7 +13,7 @@ from sphsim.measures import (SHOCK_TUBE_WINDOW, exact_star, profile_error,  # no
                              shock_tube_errors, sod_state, summary_line)
 
 
-def plot_snapshot(snapshot):
+def plot_snapshot(snapshot, scatter=False):
     """The figure of `snapshot` (a path or a sphsim.io.Snapshot) as a matplotlib Figure: a star's
     particles and radial profile against the exact star, or a shock tube against the exact
     Riemann solution."""
@@ -23,19 +23,25 @@ def plot_snapshot(snapshot):
         snapshot = read_snapshot(snapshot)
     if snapshot.parameters.get("scene") == "shock_tube":
         return _shock_tube_figure(snapshot)
-    return _star_figure(snapshot)
+    return _star_figure(snapshot, scatter)
 
 
-def draw_snapshot(snapshot, path):
-    """Save the figure of `snapshot` to `path` (PNG, written atomically); returns the path."""
-    return save(plot_snapshot(snapshot), path, dpi=110)
+def draw_snapshot(snapshot, path, scatter=False):
+    """Save the figure of `snapshot` to `path` (PNG, written atomically); returns the path.
+    scatter: the particle scatter at any N (else rendered above figures.RENDER_ABOVE)."""
+    return save(plot_snapshot(snapshot, scatter), path, dpi=110)
 
 
-def _star_figure(snapshot):
-    """Particles coloured by density beside the radial profile against the exact star."""
+def _star_figure(snapshot, scatter=False):
+    """Particles coloured by density (rendered above RENDER_ABOVE) beside the radial profile."""
     x, rho, dim = snapshot.data["x"], snapshot.data["rho"], snapshot.dim
     fig, (left, right) = subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
-    _particles_panel(left, x, rho, dim)
+    from sphsim.figures import RENDER_ABOVE, render_panel
+
+    if dim > 1 and snapshot.n > RENDER_ABOVE and not scatter:   # such a scatter is an overdrawn blob
+        render_panel(left, snapshot)
+    else:
+        _particles_panel(left, x, rho, dim)
     _profile_panel(right, x, rho, snapshot)
     kernel = snapshot.parameters.get("kernel.kind", "?")
     fig.suptitle(f"t = {snapshot.time:.4g}   N = {snapshot.n}   {dim}D   kernel: {kernel}")
