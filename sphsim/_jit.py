@@ -25,8 +25,13 @@ def _decorator(fn, **options):
 
 
 def jit(fn=None, *, parallel=False):
-    """numba.njit with the project's options and the on-disk cache; @jit or @jit(parallel=True)."""
-    return _decorator(fn, cache=True, parallel=parallel)
+    """numba.njit with the project's options and the on-disk cache; @jit or @jit(parallel=True).
+    Compiled through sphsim.compile, so even the first process runs the code from the cache."""
+    from sphsim.compile import install
+
+    if fn is None:
+        return lambda f: install(_decorator(f, cache=True, parallel=parallel))
+    return install(_decorator(fn, cache=True, parallel=parallel))
 
 
 def jit_term(fn):

@@ -300,6 +300,9 @@ def _simulation(scene, start=None):
 
     try:
         check_memory(scene)
+        from sphsim.compile import warm_up
+
+        warm_up(scene)   # a cold first run: its compilation two at a time, in child processes
         return Simulation(scene, start)
     except MemoryError as err:
         raise InputError(f"initial state: out of memory ({err})") from None

@@ -1,0 +1,225 @@
+"""Compilation that gives the first run the machine code of every later run, and starts sooner.
+
+Bitwise: numba's freshly compiled code and the code it writes to (and later loads from) its
+on-disk cache can differ in the last bit (measured: accelerations by 3e-15 after 50 collapse
+steps). Loading the cached copy back in the process that compiled it does not help: the JIT
+resolves the symbols to the fresh code it already holds. So a process never compiles a cached
+dispatcher (sphsim._jit.jit) itself: on a cache miss it asks a compile server, a child process
+that compiles and writes numba's cache, then loads the result from the cache like any later
+process. The first run on a machine executes the same machine code as every run after it.
+
+Sooner: compiling is nearly all of a cold first run (collapse scene: ~7 s of CPU in eleven
+dispatchers). `warm_up(scene)` finds every signature one force evaluation needs by running it
+on a few particles with the jitted functions swapped for their Python originals (milliseconds),
+then has two servers compile them at once.
+
+SPHSIM_COMPILE=inprocess turns all of this off (numba's own behaviour).
+"""
+import atexit
+import importlib
+import importlib.util
+import os
+import pickle
+import subprocess
+import sys
+import types
+
+from numba.core import sigutils
+
+_SERVER_FLAG = "SPHSIM_COMPILE_SERVER"
+_servers = []
+
+
+def install(dispatcher):
+    """Route this cached dispatcher's compilations through compile_through_cache."""
+    if not os.environ.get(_SERVER_FLAG) and os.environ.get("SPHSIM_COMPILE") != "inprocess":
+        dispatcher.compile = types.MethodType(compile_through_cache, dispatcher)
+    return dispatcher
+
+
+def compile_through_cache(dispatcher, sig):
+    """Dispatcher.compile that runs the code from numba's cache, compiled by a server if missing."""
+    args, _ = sigutils.normalize_signature(sig)
+    if tuple(args) not in dispatcher.overloads and not is_cached(dispatcher, tuple(args)):
+        compile_elsewhere([(dispatcher, tuple(args))])
+    return type(dispatcher).compile(dispatcher, sig)   # loads from the cache (or, failing that, compiles)
+
+
+def is_cached(dispatcher, args):
+    """Whether numba's on-disk index has these argument types (True where there is no cache)."""
+    cache = dispatcher._cache
+    try:
+        key = cache._index_key(args, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except (AttributeError, OSError):
+        return True
+
+
+def compile_elsewhere(jobs, servers=1):
+    """Compile (dispatcher, argument types) jobs in `servers` compile servers at once."""
+    requests = [r for r in map(_request, jobs) if r is not None]
+    pool = _pool(min(servers, len(requests)))
+    for n, server in enumerate(pool):
+        server.send(requests[n::len(pool)])
+    for server in pool:
+        server.receive()
+
+
+def _request(job):
+    dispatcher, args = job
+    module = sys.modules.get(dispatcher.py_func.__module__)
+    try:
+        request = (module.__name__, getattr(module, "__file__", None), dispatcher.py_func.__qualname__, args)
+        pickle.dumps(request)
+        return request
+    except Exception:   # an argument type that does not pickle: compiled here, as numba would
+        return None
+
+
+class _Server:
+    """A child process that compiles what it is sent and writes numba's cache."""
+
+    def __init__(self):
+        env = dict(os.environ, **{_SERVER_FLAG: "1"})
+        self.proc = subprocess.Popen([sys.executable, "-m", "sphsim.compile"], env=env,
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+        self.busy = False
+
+    def send(self, requests):
+        try:
+            pickle.dump(requests, self.proc.stdin)
+            self.proc.stdin.flush()
+            self.busy = True
+        except OSError:
+            self.busy = False
+
+    def receive(self):
+        if self.busy:
+            self.busy = False
+            try:
+                pickle.load(self.proc.stdout)
+            except (EOFError, OSError, pickle.UnpicklingError):
+                pass   # the server died: the dispatcher compiles in this process instead
+
+    def close(self):
+        try:
+            self.proc.stdin.close()
+            self.proc.wait(timeout=10)
+        except (OSError, subprocess.TimeoutExpired):
+            self.proc.kill()
+
+
+def _pool(n):
+    _servers[:] = [s for s in _servers if s.proc.poll() is None]
+    while len(_servers) < n:
+        _servers.append(_Server())
+    return _servers[:n]
+
+
+@atexit.register
+def _close_servers():
+    for server in _servers:
+        server.close()
+
+
+def warm_up(scene, servers=2):
+    """Compile, two at a time in servers, what one force evaluation of `scene` needs and the
+    cache lacks. An optimisation only: whatever it misses compiles on first call as usual."""
+    if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
+        return
+    jobs = [job for job in _signatures(scene) if not is_cached(*job)]
+    # Heaviest first: a generated driver (a scene's pair loop) takes ~10x a cell-list helper.
+    jobs.sort(key=lambda job: not job[0].py_func.__module__.startswith("sphsim_scheme_"))
+    if jobs:
+        compile_elsewhere(jobs, servers=min(servers, os.cpu_count() or 1))
+
+
+def _signatures(scene, n=8):
+    """(dispatcher, argument types) of every cached jitted call one force evaluation makes,
+    found by running it on n particles with every jitted function's Python original."""
+    import numpy as np
+
+    from sphsim.forces import Forces
+    from sphsim.particles import new_particles
+    from sphsim.scenes import scene_module
+
+    calls = {}
+    try:
+        derived = scene_module(scene.scene).derive(scene)
+        forces = Forces(scene, derived)
+        x = np.zeros((3, n))
+        x[:scene.dim] = np.random.default_rng(0).uniform(-derived.h, derived.h, (scene.dim, n))
+        state = new_particles(x, np.zeros((3, n)), np.full(n, derived.mass / n), derived.h, u=np.ones(n))
+        with _python_mode(calls):
+            forces(state)
+    except Exception:   # a scene this sketch cannot evaluate: compiled on first call instead
+        pass
+    return list(calls.values())
+
+
+class _python_mode:
+    """Every module-level jitted function of sphsim (and its generated modules) runs as plain
+    Python while inside; the cached ones record their argument types in `calls`."""
+
+    def __init__(self, calls):
+        self.calls, self.saved = calls, []
+
+    def __enter__(self):
+        from numba.core.registry import CPUDispatcher
+
+        for module in [m for name, m in sys.modules.items() if name.startswith("sphsim")]:
+            for name, obj in list(vars(module).items()):
+                if isinstance(obj, CPUDispatcher):
+                    self.saved.append((module, name, obj))
+                    setattr(module, name, self._recorder(obj) if "compile" in vars(obj) else obj.py_func)
+        return self
+
+    def _recorder(self, dispatcher):
+        def call(*args):
+            types_ = tuple(dispatcher.typeof_pyval(a) for a in args)
+            self.calls.setdefault((id(dispatcher), types_), (dispatcher, types_))
+            return dispatcher.py_func(*args)
+        return call
+
+    def __exit__(self, *exc):
+        for module, name, obj in self.saved:
+            setattr(module, name, obj)
+
+
+def _dispatcher(module_name, path, qualname):
+    if module_name not in sys.modules:
+        try:
+            importlib.import_module(module_name)
+        except ImportError:   # a generated scheme module: imported from its file, as sphsim.scheme does
+            spec = importlib.util.spec_from_file_location(module_name, path)
+            module = importlib.util.module_from_spec(spec)
+            sys.modules[module_name] = module
+            spec.loader.exec_module(module)
+    obj = sys.modules[module_name]
+    for part in qualname.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def serve():
+    """The compile server's loop: lists of requests in on stdin, one reply per list on stdout."""
+    replies = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)   # whatever compiling prints goes to stderr, not into the replies
+    requests = os.fdopen(0, "rb")
+    while True:
+        try:
+            batch = pickle.load(requests)
+        except EOFError:
+            return
+        errors = []
+        for module_name, path, qualname, args in batch:
+            try:
+                _dispatcher(module_name, path, qualname).compile(args)
+            except Exception as err:   # reported back; the parent then compiles it itself
+                errors.append(f"{qualname}: {err}")
+        pickle.dump(errors, replies)
+        replies.flush()
+
+
+if __name__ == "__main__":
+    serve()
