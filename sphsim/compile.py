@@ -59,10 +59,24 @@ def compile_elsewhere(jobs, servers=1):
     """Compile (dispatcher, argument types) jobs in `servers` compile servers at once."""
     requests = [r for r in map(_request, jobs) if r is not None]
     pool = _pool(min(servers, len(requests)))
-    for n, server in enumerate(pool):
-        server.send(requests[n::len(pool)])
+    shares, loads = [[] for _ in pool], [0.0] * len(pool)
+    for weight, request in sorted(((_weight(r), r) for r in requests), key=lambda wr: -wr[0]):
+        n = loads.index(min(loads))   # heaviest first onto the least loaded server
+        shares[n].append(request)
+        loads[n] += weight
+    for server, share in zip(pool, shares):
+        server.send(share)
     for server in pool:
         server.receive()
+
+
+# CPU seconds to compile, measured on the collapse scene (2D, numba 0.68.1): only used to share
+# the work between servers, so a function not named here just gets the typical helper's time.
+_COMPILE_SECONDS = {"accelerations": 2.3, "_bounds": 1.0, "equation_of_state": 0.8, "density": 0.6}
+
+
+def _weight(request):
+    return _COMPILE_SECONDS.get(request[2], 0.4)
 
 
 def _request(job):
@@ -127,11 +141,21 @@ def warm_up(scene, servers=2):
     cache lacks. An optimisation only: whatever it misses compiles on first call as usual."""
     if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
         return
+    if _nothing_cached():
+        _pool(servers)   # a cold machine: start the servers now, they import while we look
     jobs = [job for job in _signatures(scene) if not is_cached(*job)]
-    # Heaviest first: a generated driver (a scene's pair loop) takes ~10x a cell-list helper.
-    jobs.sort(key=lambda job: not job[0].py_func.__module__.startswith("sphsim_scheme_"))
     if jobs:
         compile_elsewhere(jobs, servers=min(servers, os.cpu_count() or 1))
+
+
+def _nothing_cached():
+    """True where numba's cache holds nothing of the cell list: the first run on a machine."""
+    from numba.core.registry import CPUDispatcher
+
+    from sphsim.neighbours import cell_list
+
+    found = [obj for obj in vars(cell_list).values() if isinstance(obj, CPUDispatcher)]
+    return not any(os.path.exists(d._cache._cache_file._index_path) for d in found)
 
 
 def _signatures(scene, n=8):
