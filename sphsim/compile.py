@@ -141,42 +141,58 @@ def warm_up(scene, servers=2):
     cache lacks. An optimisation only: whatever it misses compiles on first call as usual."""
     if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
         return
-    if _nothing_cached():
+    from sphsim.neighbours import cell_list
+
+    cold = not _indexed(cell_list)
+    if cold:
         _pool(servers)   # a cold machine: start the servers now, they import while we look
-    jobs = [job for job in _signatures(scene) if not is_cached(*job)]
+    try:
+        forces, state = _sketch(scene)
+    except Exception:   # a scene this sketch cannot build: compiled on first call instead
+        return
+    if not cold and _indexed(sys.modules[forces.module.__name__]):
+        return   # a warm machine: the odd missing signature is compiled on first call
+    jobs = [job for job in _signatures(forces, state) if not is_cached(*job)]
     if jobs:
         compile_elsewhere(jobs, servers=min(servers, os.cpu_count() or 1))
 
 
-def _nothing_cached():
-    """True where numba's cache holds nothing of the cell list: the first run on a machine."""
+def _indexed(module):
+    """Whether every cached dispatcher of `module` has an index in numba's cache."""
     from numba.core.registry import CPUDispatcher
 
-    from sphsim.neighbours import cell_list
-
-    found = [obj for obj in vars(cell_list).values() if isinstance(obj, CPUDispatcher)]
-    return not any(os.path.exists(d._cache._cache_file._index_path) for d in found)
+    found = [obj for obj in vars(module).values() if isinstance(obj, CPUDispatcher) and "compile" in vars(obj)]
+    return all(os.path.exists(d._cache._cache_file._index_path) for d in found)
 
 
-def _signatures(scene, n=8):
-    """(dispatcher, argument types) of every cached jitted call one force evaluation makes,
-    found by running it on n particles with every jitted function's Python original."""
+def _sketch(scene, n=8):
+    """The scene's Forces and a state of n particles within a smoothing length of the origin."""
     import numpy as np
 
     from sphsim.forces import Forces
     from sphsim.particles import new_particles
     from sphsim.scenes import scene_module
 
+    derived = scene_module(scene.scene).derive(scene)
+    x = np.zeros((3, n))
+    x[:scene.dim] = np.random.default_rng(0).uniform(-derived.h, derived.h, (scene.dim, n))
+    state = new_particles(x, np.zeros((3, n)), np.full(n, derived.mass / n), derived.h, u=np.ones(n))
+    return Forces(scene, derived), state
+
+
+def _signatures(forces, state):
+    """(dispatcher, argument types) of every cached jitted call one force evaluation makes,
+    found by running it with every jitted function's Python original (a few milliseconds)."""
+    import warnings
+
+    import numpy as np
+
     calls = {}
     try:
-        derived = scene_module(scene.scene).derive(scene)
-        forces = Forces(scene, derived)
-        x = np.zeros((3, n))
-        x[:scene.dim] = np.random.default_rng(0).uniform(-derived.h, derived.h, (scene.dim, n))
-        state = new_particles(x, np.zeros((3, n)), np.full(n, derived.mass / n), derived.h, u=np.ones(n))
-        with _python_mode(calls):
+        with _python_mode(calls), np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
             forces(state)
-    except Exception:   # a scene this sketch cannot evaluate: compiled on first call instead
+    except Exception:   # stopped part way: what it found so far is still worth compiling
         pass
     return list(calls.values())
 
