@@ -24,6 +24,7 @@ from pathlib import Path
 from sphsim.sweep import execute, load_sweep, points, run_sweep
 from sphsim.sweep import plot as sweep_plot
 from sphsim.sweep.runner import connect
+from machine_load import check_load
 
 CASES = {   # name: (shipped sweep, error quantity, particle-count key, title)
     "static_2d": ("accuracy_static_2d", "profile_error", "particles.n", "2D static star: L1 density"),
@@ -66,6 +67,7 @@ def main():
     parser.add_argument("--out", default="output/accuracy_cost")
     parser.add_argument("--docs", action="store_true", help="also copy the CSV and plot into docs/")
     args = parser.parse_args()
+    load = check_load("accuracy_cost.py")   # before anything is timed
     out = Path(args.out) / ("quick" if args.quick else "full")
     sweeps = {}
     for case, (name, _, n_key, _) in CASES.items():

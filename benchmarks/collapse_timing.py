@@ -21,6 +21,7 @@ import numpy as np
 
 from sphsim.config import load_scene
 from sphsim.simulation import Simulation
+from machine_load import check_load
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "configs" / "collapse.yaml"
@@ -70,15 +71,16 @@ def main():
     parser.add_argument("--sizes", default="1000,10000,100000")
     parser.add_argument("--threads", default="1,2")
     args = parser.parse_args()
+    load = check_load("collapse_timing.py")   # before anything is timed
     rows = []
     for n in map(int, args.sizes.split(",")):
         for threads in map(int, args.threads.split(",")):
-            rows.append(time_steps(n, threads))
+            rows.append(dict(time_steps(n, threads), **load))
             print(json.dumps(rows[-1]), flush=True)
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=f"{cache}/numba", SPHSIM_CACHE_DIR=f"{cache}/sphsim")
         for label in ("cold", "cached"):
-            rows.append(time_startup(label, env))
+            rows.append(dict(time_startup(label, env), **load))
             print(json.dumps(rows[-1]), flush=True)
     print(f"\nmachine: {os.cpu_count()} cores, numba {numba.__version__}, collapse scene 2D")
     print(f"{'N':>8} {'threads':>7} {'neighbours':>10} {'ms/step':>9} {'updates/s':>11}")

@@ -15,6 +15,7 @@ import numba
 
 from sphsim.config import load_scene
 from sphsim.simulation import Simulation
+from machine_load import check_load
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "collapse.yaml"
 SETS = [
@@ -49,6 +50,7 @@ def main():
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--steps", type=int, default=40)
     args = parser.parse_args()
+    load = check_load("effects_cost.py")   # before anything is timed
     numba.set_num_threads(args.threads)
     rows = []
     for label, effects, extra in SETS:

@@ -16,6 +16,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from throughput import reference_case, run_sphsim  # noqa: E402
+from machine_load import check_load  # noqa: E402
 
 SIZES = [1_000, 3_000, 10_000, 30_000, 100_000, 300_000, 1_000_000]
 BRUTE_SIZES = [1_000, 2_000, 4_000, 8_000]
@@ -54,13 +55,14 @@ def main():
     parser.add_argument("--max-n", type=int, default=1_000_000)
     parser.add_argument("--plot", default=str(Path(__file__).resolve().parents[1] / "docs" / "scaling.png"))
     args = parser.parse_args()
+    load = check_load("scaling.py")   # before anything is timed
     ngb = args.neighbours or {2: 31.0, 3: 57.0}[args.dim]
     sizes = [n for n in SIZES if n <= args.max_n]
     results = {}
     for threads in (1, 2):
         for n in sizes:
             steps = max(3, min(50, int(2e6 / n)))
-            row = run_sphsim(args.dim, n, ngb, steps, threads, ["pressure"])
+            row = dict(run_sphsim(args.dim, n, ngb, steps, threads, ["pressure"]), **load)
             results[(threads, n)] = row["time_per_step_s"]
             print(json.dumps(row), flush=True)
     brute = {n: brute_force_step(args.dim, n, ngb) for n in BRUTE_SIZES}

@@ -1,6 +1,6 @@
 """Particle-updates per second of sphsim's engine on the C reference's work, and the ratio to it.
 
-The case is ../shared/bench/sph_ref.c's: uniform random particles in the unit box, cubic spline,
+The case is benchmarks/sph_ref.c's (the project's C reference step): uniform random particles in the unit box, cubic spline,
 fixed h giving the requested neighbour count, density + symmetric pressure force with
 P = 0.1 rho^2 (polytropic k = 0.1, n = 1). It runs through sphsim's own Forces (cell list, generated
 drivers), timing each evaluation after a warm-up one. One JSON line per case:
@@ -27,8 +27,11 @@ from sphsim.config import scene_from_dict
 from sphsim.forces import Forces
 from sphsim.particles import new_particles
 from sphsim.scenes.toy_star import derive
+from machine_load import check_load
 
-C_SOURCE = Path(__file__).resolve().parents[2] / "shared" / "bench" / "sph_ref.c"
+C_SOURCE = Path(__file__).resolve().parent / "sph_ref.c"
+# The build command its header documents; CC picks another compiler (gcc, clang).
+C_BUILD = ["-O3", "-march=native", "-ffast-math", "-fopenmp"]
 UNIT_BALL = {1: 2.0, 2: math.pi, 3: 4.0 / 3.0 * math.pi}
 
 
@@ -74,8 +77,8 @@ def run_sphsim(dim, n, neighbours, steps, threads, effects):
 def run_c(dim, n, neighbours, steps, threads):
     with tempfile.TemporaryDirectory() as tmp:
         binary = Path(tmp) / "sph_ref"
-        subprocess.run(["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp", str(C_SOURCE),
-                        "-o", str(binary), "-lm"], check=True)
+        subprocess.run([os.environ.get("CC", "cc"), *C_BUILD, str(C_SOURCE), "-o", str(binary), "-lm"],
+                       check=True)
         out = subprocess.run([str(binary), str(dim), str(n), str(neighbours), str(steps)], check=True,
                              capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
     fields = {k: v.rstrip("s") for k, v in (item.split("=") for item in out.stdout.split()[1:])}
@@ -94,13 +97,16 @@ def main():
     parser.add_argument("--effects", default="pressure")
     parser.add_argument("--compare-c", action="store_true")
     args = parser.parse_args()
+    load = check_load("throughput.py")   # before anything is timed
     ours = run_sphsim(args.dim, args.n, args.neighbours, args.steps, args.threads, args.effects.split(","))
+    ours.update(load)
     print(json.dumps(ours), flush=True)
     if args.compare_c:
         if not C_SOURCE.is_file():
             sys.exit(f"--compare-c: {C_SOURCE} not found")
         ref = run_c(args.dim, args.n, args.neighbours, args.steps, args.threads)
         ref["ratio_sphsim_over_c"] = ours["time_per_step_s"] / ref["time_per_step_s"]
+        ref.update(load)
         print(json.dumps(ref), flush=True)
 
 
