@@ -43,7 +43,8 @@ def run_options(fn):
         click.option("--set", "overrides", multiple=True, metavar="KEY=VALUE",
                      help="Override a config key by its dotted path, value parsed as YAML (repeatable)."),
         click.option("--output", "-o", type=click.Path(file_okay=False), help="Output folder (output.dir)."),
-        click.option("--threads", type=click.IntRange(min=1), help="Numba threads (default: all cores)."),
+        click.option("--threads", type=click.IntRange(min=1),
+                     help="Numba threads (default: all cores, one below 2000 particles)."),
         click.option("--overwrite", is_flag=True, help="Replace a run already in the output folder."),
         click.option("--no-plot", is_flag=True, help="Skip the end-of-run figure."),
         click.option("--resume", "resume_dir", type=click.Path(file_okay=False),
@@ -58,7 +59,10 @@ def run_options(fn):
 @run_options
 @click.option("--movie", is_flag=True, help="Also turn the snapshots into a movie.")
 def run(config, overrides, output, threads, overwrite, no_plot, resume_dir, movie):
-    """Run the scene in CONFIG: snapshots, diagnostics.csv and a figure in the output folder."""
+    """Run the scene in CONFIG: snapshots, diagnostics.csv and a figure in the output folder.
+
+    CONFIG is a scene file, or the name of a scene shipped with sphsim (collapse, collide, sod,
+    ... as in configs/), with or without .yaml."""
     _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, resume_dir)
 
 
@@ -97,10 +101,20 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
                no_plot, not no_movie, resume_dir)
 
 
+class _CaseOption(click.Option):
+    """--case, whose help lists the case names (read from sphsim.verify only when help is shown)."""
+
+    def get_help_record(self, ctx):
+        from sphsim.verify import cases
+
+        self.help = f"Run only this case (repeatable): {', '.join(name for name, _ in cases(True))}."
+        return super().get_help_record(ctx)
+
+
 @main.command()
 @click.option("--quick", is_flag=True, help="CI-sized runs (tens of seconds in all).")
 @click.option("--output", "-o", type=click.Path(file_okay=False), default="output/verify", show_default=True)
-@click.option("--case", "only", multiple=True, help="Run only this case (repeatable; names in the table).")
+@click.option("--case", "only", multiple=True, cls=_CaseOption, help="Run only this case (repeatable).")
 @click.option("--variable-h", is_flag=True, help="Every case with variable smoothing lengths (effect variable_h).")
 def verify(quick, output, only, variable_h):
     """Run every verification case against its exact solution: one table, a figure per case."""
@@ -285,12 +299,17 @@ def _load(config, overrides, output, threads):
         scene = load_scene(config, overrides)
     except ConfigError as err:
         raise InputError(str(err)) from None
-    if threads is not None:
-        import numba
+    import numba
 
-        if threads > numba.config.NUMBA_NUM_THREADS:
-            raise InputError(f"--threads: at most {numba.config.NUMBA_NUM_THREADS} on this machine")
-        numba.set_num_threads(threads)
+    if threads is not None and threads > numba.config.NUMBA_NUM_THREADS:
+        raise InputError(f"--threads: at most {numba.config.NUMBA_NUM_THREADS} on this machine")
+    if threads is None:   # the thread policy (sphsim/threads.py): one thread for small scenes
+        from sphsim.scenes import scene_module
+        from sphsim.threads import default_threads
+
+        n = scene_module(scene.scene).particle_count(scene)
+        threads = default_threads(n, numba.config.NUMBA_NUM_THREADS)
+    numba.set_num_threads(threads)
     return scene
 
 
@@ -390,13 +409,17 @@ def _read(snapshot):
 
 @main.command()
 @click.argument("snapshot", type=click.Path(dir_okay=False))
-@click.option("--output", "-o", type=click.Path(dir_okay=False), help="PNG path (default: beside the snapshot).")
+@click.option("--output", "-o", type=click.Path(dir_okay=False),
+              help="Figure path, .png (default: beside the snapshot), .jpg, .pdf or .svg.")
 def plot(snapshot, output):
     """Draw the particles/profile figure of SNAPSHOT.h5."""
-    from sphsim.plotting import draw_snapshot
+    from sphsim.plotting import FIGURE_FORMATS, draw_snapshot
 
-    snap = _read(snapshot)
     path = Path(output) if output else Path(snapshot).with_suffix(".png")
+    if path.suffix.lower() not in FIGURE_FORMATS:
+        raise InputError(f"--output: {path}: unknown figure format {path.suffix!r} "
+                         f"(use {', '.join(FIGURE_FORMATS)})")
+    snap = _read(snapshot)
     click.echo(f"figure: {draw_snapshot(snap, path)}")
 
 

@@ -64,15 +64,23 @@ def summary_line(snapshot):
     return f"density profile vs exact toy star: relative L1 error {error:.3%} (r < 0.8 R)"
 
 
+# Figure formats by file suffix: the bytes written are those the name promises.
+FIGURE_FORMATS = {".png": "png", ".jpg": "jpeg", ".jpeg": "jpeg", ".pdf": "pdf", ".svg": "svg"}
+
+
 def draw_snapshot(snapshot, path):
-    """Save the figure of `snapshot` to `path` (PNG, written atomically)."""
+    """Save the figure of `snapshot` to `path` (format from its suffix, PNG when it has none;
+    written atomically)."""
+    path = Path(path)
+    fmt = FIGURE_FORMATS.get(path.suffix.lower(), "png" if not path.suffix else None)
+    if fmt is None:
+        raise ValueError(f"{path}: unknown figure format {path.suffix!r} (use {', '.join(FIGURE_FORMATS)})")
     if snapshot.parameters.get("scene") == "shock_tube":
         fig = _shock_tube_figure(snapshot)
     else:
         fig = _star_figure(snapshot)
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
-    fig.savefig(tmp, dpi=110)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=110, format=fmt)
     plt.close(fig)
     os.replace(tmp, path)
     return path

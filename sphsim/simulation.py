@@ -249,8 +249,11 @@ class Simulation:
             self.state = leapfrog_step(self.state, step_dt, self.forces)
         except CellListError as err:   # positions went non-finite or flew absurdly far apart
             self.step, self.time = self.step + 1, t_next   # self.state holds the failed drift
-            check_finite(self.state, self.step, self.time)
-            raise SimulationError(f"{err} at step {self.step}, t = {t_next:.6g}") from None
+            try:
+                check_finite(self.state, self.step, self.time)
+                raise SimulationError(f"{err} at step {self.step}, t = {t_next:.6g}")
+            except SimulationError as failed:
+                raise self._courant_hint(failed, courant_number, step_dt) from None
         self.step += 1
         self.time = t_next
         if lands:
@@ -260,14 +263,19 @@ class Simulation:
         try:
             check_finite(self.state, self.step, self.time)
         except SimulationError as err:
-            if courant_number > self.scene.time.cfl and math.isfinite(courant_number):
-                limit = self.scene.time.cfl / courant_number * step_dt
-                raise SimulationError(
-                    f"{err}; the step had Courant number dt v_sig / h = {courant_number:.3g} "
-                    f"(stable below ~{self.scene.time.cfl:g}): set time.dt <= {limit:.2g} or "
-                    f"time.dt: auto") from None
-            raise
+            raise self._courant_hint(err, courant_number, step_dt) from None
         return step_dt, lands
+
+    def _courant_hint(self, err, courant_number, step_dt):
+        """The failure, with the Courant number and the dt to use when the step was above it
+        (whichever way the blow-up shows: a non-finite value or particles flown apart)."""
+        if courant_number > self.scene.time.cfl and math.isfinite(courant_number):
+            limit = self.scene.time.cfl / courant_number * step_dt
+            return SimulationError(
+                f"{err}; the step had Courant number dt v_sig / h = {courant_number:.3g} "
+                f"(stable below ~{self.scene.time.cfl:g}): set time.dt <= {limit:.2g} or "
+                f"time.dt: auto")
+        return err
 
     def run_to_end(self):
         """Advance to t_end without writing anything (relaxations, tests)."""
