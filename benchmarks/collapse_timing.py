@@ -2,14 +2,16 @@
 
 Runs configs/collapse.yaml (2D, truncated Gaussian, effects pressure + toy_gravity + damping) at
 N = 1e3, 1e4, 1e5 on 1 and 2 numba threads (dt scaled with h, so every N runs at the Courant
-number of the lecture's N = 100), timing steps after the first (compiled) one, then times the whole `sphsim run configs/collapse.yaml` process cold (empty numba and sphsim caches)
-and cached. Prints one JSON line per case and a table.
+number of the lecture's N = 100), timing steps after the first (compiled) one, then times the
+whole `sphsim run configs/collapse.yaml` process cold (empty numba and sphsim caches) and cached,
+wall and CPU time (its compile servers included). Prints one JSON line per case and a table.
 
-    python benchmarks/collapse_timing.py [--sizes 1000,10000,100000] [--threads 1,2]
+    python benchmarks/collapse_timing.py [--sizes 1000,10000,100000] [--threads 1,2] [--compare-inprocess 3]
 """
 import argparse
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -59,29 +61,48 @@ def time_steps(n, threads, min_seconds=2.0):
 
 
 def time_startup(label, env):
+    """Whole `sphsim run configs/collapse.yaml` process: wall time, and CPU time of it and its
+    compile servers (on a busy machine the CPU time is the steadier number)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     started = time.perf_counter()
     with tempfile.TemporaryDirectory() as out:
         subprocess.run([sys.executable, "-m", "sphsim.cli", "run", str(CONFIG), "-o", out],
                        env=env, check=True, capture_output=True)
-    return dict(case=f"startup_{label}", wall_s=time.perf_counter() - started)
+    wall = time.perf_counter() - started
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return dict(case=f"startup_{label}", wall_s=wall, cpu_s=cpu)
+
+
+def startup_rows(compare_repeats=0):
+    """Cold (empty caches) then cached starts; with compare_repeats > 0, also cold starts with
+    numba compiling in the process itself (SPHSIM_COMPILE=inprocess), interleaved, so many times."""
+    variants = [("cold", {})] + [("cold_inprocess", {"SPHSIM_COMPILE": "inprocess"})] * bool(compare_repeats)
+    for _ in range(max(compare_repeats, 1)):
+        for label, extra in variants:
+            with tempfile.TemporaryDirectory() as cache:
+                env = dict(os.environ, NUMBA_CACHE_DIR=f"{cache}/numba", SPHSIM_CACHE_DIR=f"{cache}/sphsim", **extra)
+                yield time_startup(label, env)
+                if label == "cold":
+                    yield time_startup("cached", env)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="1000,10000,100000")
     parser.add_argument("--threads", default="1,2")
+    parser.add_argument("--compare-inprocess", type=int, default=0, metavar="REPEATS",
+                        help="also time cold starts with numba compiling in-process, interleaved, REPEATS times")
     args = parser.parse_args()
     load = check_load("collapse_timing.py")   # before anything is timed
     rows = []
-    for n in map(int, args.sizes.split(",")):
+    for n in [int(n) for n in args.sizes.split(",") if n]:
         for threads in map(int, args.threads.split(",")):
             rows.append(dict(time_steps(n, threads), **load))
             print(json.dumps(rows[-1]), flush=True)
-    with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=f"{cache}/numba", SPHSIM_CACHE_DIR=f"{cache}/sphsim")
-        for label in ("cold", "cached"):
-            rows.append(dict(time_startup(label, env), **load))
-            print(json.dumps(rows[-1]), flush=True)
+    for row in startup_rows(args.compare_inprocess):
+        rows.append(dict(row, **load))
+        print(json.dumps(rows[-1]), flush=True)
     print(f"\nmachine: {os.cpu_count()} cores, numba {numba.__version__}, collapse scene 2D")
     print(f"{'N':>8} {'threads':>7} {'neighbours':>10} {'ms/step':>9} {'updates/s':>11}")
     for r in rows:
@@ -90,7 +111,8 @@ def main():
                   f"{1e3 * r['time_per_step_s']:>9.3f} {r['particle_updates_per_s']:>11.3g}")
     for r in rows:
         if r["case"].startswith("startup"):
-            print(f"sphsim run configs/collapse.yaml, {r['case'][8:]:>6}: {r['wall_s']:.2f} s")
+            print(f"sphsim run configs/collapse.yaml, {r['case'][8:]:>14}: {r['wall_s']:.2f} s "
+                  f"(CPU {r['cpu_s']:.2f} s)")
 
 
 if __name__ == "__main__":
