@@ -22,12 +22,14 @@ import os
 import pickle
 import subprocess
 import sys
+import threading
 import types
 
 from numba.core import sigutils
 
 _SERVER_FLAG = "SPHSIM_COMPILE_SERVER"
 _servers = []
+_lock = threading.Lock()   # one conversation with the servers at a time (threads may compile)
 
 
 def install(dispatcher):
@@ -58,7 +60,14 @@ def is_cached(dispatcher, args):
 def compile_elsewhere(jobs, servers=1):
     """Compile (dispatcher, argument types) jobs in `servers` compile servers at once."""
     requests = [r for r in map(_request, jobs) if r is not None]
-    pool = _pool(min(servers, len(requests)))
+    with _lock:
+        pool = _pool(min(servers, len(requests)))
+        if pool:
+            _share(requests, pool)
+
+
+def _share(requests, pool):
+    """Send each server its share (by expected compile time) and wait for all of them."""
     shares, loads = [[] for _ in pool], [0.0] * len(pool)
     for weight, request in sorted(((_weight(r), r) for r in requests), key=lambda wr: -wr[0]):
         n = loads.index(min(loads))   # heaviest first onto the least loaded server
@@ -124,9 +133,13 @@ class _Server:
 
 
 def _pool(n):
+    """n running servers (fewer where processes cannot be started)."""
     _servers[:] = [s for s in _servers if s.proc.poll() is None]
-    while len(_servers) < n:
-        _servers.append(_Server())
+    try:
+        while len(_servers) < n:
+            _servers.append(_Server())
+    except OSError:
+        pass
     return _servers[:n]
 
 
@@ -145,7 +158,8 @@ def warm_up(scene, servers=2):
 
     cold = not _indexed(cell_list)
     if cold:
-        _pool(servers)   # a cold machine: start the servers now, they import while we look
+        with _lock:
+            _pool(servers)   # a cold machine: start the servers now, they import while we look
     try:
         forces, state = _sketch(scene)
     except Exception:   # a scene this sketch cannot build: compiled on first call instead
