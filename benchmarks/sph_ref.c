@@ -11,7 +11,8 @@
  *
  * build: cc -O3 -march=native -ffast-math -fopenmp benchmarks/sph_ref.c -o sph_ref -lm
  * run:   OMP_NUM_THREADS=T ./sph_ref DIM N NGB STEPS
- * prints one line: ref dim= n= ngb= threads= per_step=Xs dens=X force=X Mupd/s=X
+ * prints one line: ref dim= n= ngb= threads= per_step=Xs dens=X force=X Mupd/s=X (after one
+ * untimed warm-up step, as throughput.py times sphsim)
  */
 #include <math.h>
 #include <omp.h>
@@ -101,7 +102,8 @@ int main(int argc, char **argv) {
 
   double t_dens = 0.0, t_force = 0.0, begin = omp_get_wtime();
   long neighbours = 0;
-  for (int s = 0; s < steps; s++) {
+  for (int s = -1; s < steps; s++) {   /* step -1 warms up (thread pool, page faults), untimed */
+    if (s == 0) { t_dens = t_force = 0.0; neighbours = 0; begin = omp_get_wtime(); }
     sort_into_cells(&b);
     const double *x = b.x[0], *y = b.x[1], *z = b.x[2];
     double t0 = omp_get_wtime();
