@@ -34,9 +34,12 @@ def probe(effects, cache_dir):
 
 
 def test_effects_not_named_are_never_imported_and_second_process_hits_the_cache(tmp_path):
+    assert not list(tmp_path.rglob("*.nbi"))
     first = probe(["pressure"], tmp_path)
     assert first["effect_modules"] == ["sphsim.physics.polytropic", "sphsim.physics.pressure"]
-    assert first["misses"] > 0
+    # The scheme was compiled in this first process's compile server (sphsim/compile.py), which
+    # wrote numba's cache; the process itself then loaded it from there, like every later one.
+    assert list(tmp_path.rglob("*.nbi")) and first["misses"] == 0 and first["hits"] >= 2
     second = probe(["pressure"], tmp_path)
     assert second["misses"] == 0 and second["hits"] >= 2
 
