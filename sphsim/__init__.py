@@ -13,7 +13,11 @@ Names are loaded on first use, so `import sphsim` (and the CLI) stays quick and 
 """
 import importlib
 
+from sphsim.threads import set_wait_policy
+
 __version__ = "0.1.0"
+
+set_wait_policy()   # before anything can start numba's thread pool
 
 _PUBLIC = {
     "load_scene": "sphsim.scenes",

@@ -37,12 +37,20 @@ def subplots(nrows=1, ncols=1, figsize=None, squeeze=True, constrained_layout=Tr
 _FIGURE = None
 
 
+# Figure formats by file suffix: the bytes written are those the name promises.
+FIGURE_FORMATS = {".png": "png", ".jpg": "jpeg", ".jpeg": "jpeg", ".pdf": "pdf", ".svg": "svg"}
+
+
 def save(fig, path, dpi=110):
-    """Save `fig` as PNG at `path` atomically (temporary name, then rename); returns the path."""
+    """Save `fig` at `path` atomically (temporary name, then rename) in the format its suffix
+    names (PNG when it has none); returns the path. ValueError for an unknown suffix."""
     path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")
+    fmt = FIGURE_FORMATS.get(path.suffix.lower(), "png" if not path.suffix else None)
+    if fmt is None:
+        raise ValueError(f"{path}: unknown figure format {path.suffix!r} (use {', '.join(FIGURE_FORMATS)})")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
     try:
-        fig.savefig(tmp, dpi=dpi, format="png")
+        fig.savefig(tmp, dpi=dpi, format=fmt)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

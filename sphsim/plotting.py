@@ -7,6 +7,7 @@ The numbers the figures show (errors against exact solutions) are in sphsim.meas
 """
 import numpy as np
 
+from sphsim import _figure
 from sphsim._figure import save, subplots
 from sphsim.analytic import sod_solution, toy_star_density
 from sphsim.measures import (SHOCK_TUBE_WINDOW, exact_star, profile_error,  # noqa: F401 (re-exported)
@@ -26,9 +27,13 @@ def plot_snapshot(snapshot, scatter=False):
     return _star_figure(snapshot, scatter)
 
 
+FIGURE_FORMATS = _figure.FIGURE_FORMATS
+
+
 def draw_snapshot(snapshot, path, scatter=False):
-    """Save the figure of `snapshot` to `path` (PNG, written atomically); returns the path.
-    scatter: the particle scatter at any N (else rendered above figures.RENDER_ABOVE)."""
+    """Save the figure of `snapshot` to `path` (format from its suffix, PNG when it has none;
+    written atomically); returns the path. scatter: the particle scatter at any N (else
+    rendered above figures.RENDER_ABOVE)."""
     return save(plot_snapshot(snapshot, scatter), path, dpi=110)
 
 
