@@ -69,16 +69,20 @@ class SnapshotWriteError(SphsimError, OSError):
     """A snapshot that could not be written (nothing is left half-written): OSError(errno, cause, path)."""
 
 
-def datasets(data):
+def datasets(data, support=1.0):
     """{dataset name: array} of a state given by Particles attribute ({"x": (3, N), ...}): the
-    snapshot's layout (vectors N x 3), rows sorted by ParticleIDs, every array a copy.
+    snapshot's layout (vectors N x 3; SmoothingLength the support radius `support` x h, KernelH
+    h itself), rows sorted by ParticleIDs, every array a copy.
 
     The engine keeps particles in cell order, which changes as they move; ID order is the one
     a user can follow a particle in from one time to the next."""
     order = np.argsort(data["ids"], kind="stable")
-    names = {**{name: attr for name, (attr, _) in FIELDS.items()}, **RESTART_FIELDS}
-    return {name: (data[attr].T if data[attr].ndim == 2 else data[attr])[order].copy()
-            for name, attr in names.items() if attr in data}
+    names = {**{name: attr for name, (attr, _) in FIELDS.items()}, **RESTART_FIELDS, EXACT_H: "h"}
+    out = {name: (data[attr].T if data[attr].ndim == 2 else data[attr])[order].copy()
+           for name, attr in names.items() if attr in data}
+    if "SmoothingLength" in out:
+        out["SmoothingLength"] = out["SmoothingLength"] * support
+    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -101,7 +105,7 @@ class Snapshot(Mapping):
 
     @cached_property
     def _datasets(self):
-        return datasets(self.data)
+        return datasets(self.data, float(self.header.get(SUPPORT_ATTR, 1.0)))
 
     def __getitem__(self, name):
         return self._datasets[name]

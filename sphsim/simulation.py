@@ -201,7 +201,7 @@ class Simulation:
     def particles(self):
         """{dataset name: array} of the state now, as a snapshot stores it (Coordinates N x 3,
         Velocities, Density, ..., ParticleIDs), rows in ParticleIDs order; copies."""
-        return io.datasets(self.state._asdict())
+        return io.datasets(self.state._asdict(), io.kernel_support({"kernel.kind": self.scene.kernel.kind})[1])
 
     def schedule(self):
         """Where the run stands in its output schedule (stored in snapshots for --resume)."""

@@ -88,7 +88,8 @@ def test_blow_up_by_particles_flying_apart_gets_the_courant_hint(tmp_path):
     bin it) and the message says which dt to use, as for a NaN."""
     result = CliRunner().invoke(main, ["run", "collapse", "--set", "effects=[pressure, toy_gravity]",
                                        "--set", "time.dt=3", "--set", "time.t_end=200", "--set",
-                                       "output.every=100", "-o", str(tmp_path / "out"), "--no-plot"])
+                                       "output.every=100", "--set", "checks.max_extent=0",   # no bound: the cell list sees it
+                                       "-o", str(tmp_path / "out"), "--no-plot"])
     assert result.exit_code == 1
     last = result.output.strip().splitlines()[-1]
     assert "too far apart to bin" in last and "Courant number" in last and "set time.dt <=" in last
