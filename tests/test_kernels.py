@@ -72,3 +72,31 @@ def test_gradient_is_finite_at_zero_separation():
         for dim in (1, 2, 3):
             f, g = kernels.kernel_function(name, dim)(0.0)
             assert math.isfinite(g) and f > 0.0
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+@pytest.mark.parametrize("name", ["wendland_c2", "wendland_c4", "wendland_c6"])
+def test_wendland_normalisation_by_adaptive_quadrature(name, dim):
+    # An independent integrator (scipy's adaptive quad, not the Simpson rule above) of
+    # SIGMA S_d q^(d-1) f(q) over the support: the Dehnen & Aly sigma / 2^d come out as exactly 1.
+    from scipy.integrate import quad
+
+    module = kernels.kernel_module(name)
+    fn = kernels.kernel_function(name, dim)
+    total, err = quad(lambda q: SURFACE[dim] * q ** (dim - 1) * fn(q)[0], 0.0, module.SUPPORT,
+                      epsabs=1e-13, epsrel=1e-13)
+    assert module.SIGMA[dim - 1] * total == pytest.approx(1.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("name", ["wendland_c4", "wendland_c6"])
+def test_wendland_eta_matches_the_spline_width(name):
+    # ETA (variable h) gives the kernel the standard deviation M4 has at eta = 1.2 (in 3D, 2%).
+    from scipy.integrate import quad
+
+    def width(kernel):
+        fn = kernels.kernel_function(kernel, 3)
+        moment = lambda p: quad(lambda q: q ** p * fn(q)[0], 0.0, 2.0, points=[1.0])[0]
+        return math.sqrt(moment(4) / moment(2))
+
+    eta = kernels.kernel_module(name).ETA
+    assert eta * width(name) == pytest.approx(1.2 * width("cubic_spline"), rel=0.02)

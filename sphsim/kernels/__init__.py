@@ -16,6 +16,8 @@ KERNELS = {
     "truncated_gaussian": "sphsim.kernels.truncated_gaussian",
     "lucy": "sphsim.kernels.lucy",
     "wendland_c2": "sphsim.kernels.wendland_c2",
+    "wendland_c4": "sphsim.kernels.wendland_c4",
+    "wendland_c6": "sphsim.kernels.wendland_c6",
 }
 
 
