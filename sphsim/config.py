@@ -12,6 +12,7 @@ from pathlib import Path
 import yaml
 
 AUTO = "auto"
+UNSET = "none"   # kernel.neighbours not given: kernel.h decides
 
 
 class ConfigError(ValueError):
@@ -56,6 +57,10 @@ def as_float_or_auto(value):
     return AUTO if value == AUTO else as_float(value)
 
 
+def as_neighbours(value):
+    return value if value in (AUTO, UNSET) else as_float(value)
+
+
 def as_names(value):
     if isinstance(value, str):
         value = [value]
@@ -65,7 +70,8 @@ def as_names(value):
 
 
 _TYPE_NAMES = {as_float: "a number", as_int: "an integer", as_str: "a string",
-               as_float_or_auto: "a number or 'auto'", as_names: "a list of names"}
+               as_float_or_auto: "a number or 'auto'",
+               as_neighbours: "a number, 'auto' or 'none'", as_names: "a list of names"}
 
 
 def positive(x):
@@ -178,6 +184,9 @@ class KernelConfig:
     kind: str = option("truncated_gaussian", as_str)
     h: object = option(AUTO, as_float_or_auto, positive)
     h_factor: float = option(1.0, as_float, positive)   # scales the scene's auto rule (a sweep knob)
+    # Target mean neighbours inside the support (sphsim/resolution.py); over h and h_factor.
+    neighbours: object = option(UNSET, as_neighbours, lambda x: None if x in (AUTO, UNSET) or x >= 2
+                                else "must be at least 2, 'auto' or 'none'")
 
 
 @dataclass(frozen=True)
@@ -377,11 +386,25 @@ def _check_sections(scene, data):
 
 def _check_consistency(scene):
     vh = scene.variable_h
+    _check_neighbours(scene)
     if AUTO not in (vh.h_min, vh.h_max) and vh.h_min >= vh.h_max:
         raise ConfigError(f"variable_h.h_min: must be below variable_h.h_max = {vh.h_max:g} (got {vh.h_min:g})")
     if "energy" in scene.effects and scene.eos.kind != "ideal_gas":
         raise ConfigError("effects: 'energy' evolves u, which only eos.kind: ideal_gas reads "
                           f"(got eos.kind: {scene.eos.kind})")
+
+
+def _check_neighbours(scene):
+    from sphsim import scenes
+
+    count, eta = scene.kernel.neighbours, scene.variable_h.eta
+    if count == UNSET:
+        return
+    if "variable_h" in scene.effects and eta != AUTO:
+        raise ConfigError(f"kernel.neighbours: sets variable_h.eta, which is also given ({eta:g}); give one of them")
+    n = scenes.scene_module(scene.scene).particle_count(scene)
+    if count != AUTO and count >= n:
+        raise ConfigError(f"kernel.neighbours: must be below the particle count {n} (got {count:g})")
 
 
 def load_scene(path, overrides=()):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphsim import io
+from sphsim import io, resolution
 from sphsim.config import AUTO, flatten, foreign_sections
 from sphsim.forces import Forces
 from sphsim.integrators import courant_dt, force_dt, leapfrog_step
@@ -136,6 +136,7 @@ def resolved_parameters(scene, derived=None):
         from sphsim.physics import variable_h
 
         params.update({f"variable_h.{k}": v for k, v in variable_h.resolve(scene, d).items()})
+    params.update(resolution.parameters(scene, d, params))   # the resolved kernel.neighbours
     return params
 
 

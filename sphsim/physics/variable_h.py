@@ -38,17 +38,26 @@ def resolve(scene, derived):
     rule amounts to at the mean spacing. Too few neighbours let rho(h) = m (eta/h)^d gain spurious
     roots at close pairs (measured: the 1D toy star pairs up at the truncated Gaussian's 0.95,
     and a random 2D cloud sends particles to h_max with the cubic spline at 0.95); so variable h
-    never has fewer neighbours than fixed h at mean density, nor fewer than the kernel's norm."""
-    from sphsim import kernels
+    never has fewer neighbours than fixed h at mean density, nor fewer than the kernel's norm.
+    kernel.neighbours, where given, sets eta instead (sphsim/resolution.py)."""
     from sphsim.config import AUTO
     from sphsim.scenes import scene_module
 
     vh = scene.variable_h
     rule = derived.h / scene_module(scene.scene).mean_spacing(scene)
-    eta = max(kernels.kernel_module(scene.kernel.kind).ETA * scene.kernel.h_factor, rule)
+    eta = auto_eta(scene, rule)
     return dict(eta=eta if vh.eta == AUTO else vh.eta,
                 h_min=H_MIN_FACTOR * derived.h if vh.h_min == AUTO else vh.h_min,
                 h_max=H_MAX_FACTOR * derived.h if vh.h_max == AUTO else vh.h_max)
+
+
+def auto_eta(scene, rule):
+    """eta of kernel.neighbours where given; else the larger of the kernel's ETA x h_factor and
+    `rule`, the eta of the scene's fixed-h rule."""
+    from sphsim import kernels, resolution
+
+    eta = resolution.target_eta(scene)
+    return max(kernels.kernel_module(scene.kernel.kind).ETA * scene.kernel.h_factor, rule) if eta is None else eta
 
 
 def params(scene, derived):

@@ -19,7 +19,7 @@ import numpy as np
 from sphsim.analytic import checked_lambda, toy_star_radius
 from sphsim.config import AUTO, ConfigError, scene_from_dict
 from sphsim.particles import new_particles
-from sphsim.scenes.toy_star import Derived, auto_smoothing_length
+from sphsim.scenes.toy_star import Derived, auto_smoothing_length, fixed_h_or
 
 SECTIONS = ("star1", "star2", "collision")
 RELAXED_FILES = ("relaxed_star1.h5", "relaxed_star2.h5")
@@ -46,10 +46,8 @@ def derive(scene):
     lam = scene.toy_gravity.lam
     if lam == AUTO:
         lam = checked_lambda(s1.mass, s1.radius, eos.k, eos.n, d, "eos.n")
-    h = scene.kernel.h
-    if h == AUTO:
-        # The lecture: h = 0.04/sqrt(N/1000) with N = N1 + N2 (the toy-star rule at R = R1).
-        h = scene.kernel.h_factor * auto_smoothing_length(s1.radius, s1.n + s2.n, d)
+    # The lecture: h = 0.04/sqrt(N/1000) with N = N1 + N2 (the toy-star rule at R = R1).
+    h = fixed_h_or(scene, lambda: scene.kernel.h_factor * auto_smoothing_length(s1.radius, s1.n + s2.n, d))
     mass = s1.mass + s2.mass
     extra = {f"{name}.{key}": value
              for name, spec in (("star1", s1), ("star2", s2))

@@ -9,7 +9,7 @@ import numpy as np
 
 from sphsim.config import ConfigError
 from sphsim.particles import new_particles
-from sphsim.scenes.toy_star import Derived
+from sphsim.scenes.toy_star import Derived, fixed_h_or
 
 SECTIONS = ("shock_tube",)
 
@@ -39,7 +39,7 @@ def derive(scene):
     if scene.dim != 1:
         raise ConfigError("dim: the shock tube is 1D (got dim = %d)" % scene.dim)
     dx_left, dx_right = _spacings(tube)
-    h = tube.h_factor * scene.kernel.h_factor * dx_right if scene.kernel.h == "auto" else float(scene.kernel.h)
+    h = fixed_h_or(scene, lambda: tube.h_factor * scene.kernel.h_factor * dx_right)
     return Derived(lam=0.0, h=h, mass=0.0, radius=0.0,
                    extra={"shock_tube.particle_mass": tube.rho_left * dx_left,
                           "shock_tube.dx_left": dx_left, "shock_tube.dx_right": dx_right})

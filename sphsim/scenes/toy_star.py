@@ -35,6 +35,16 @@ def auto_smoothing_length(radius, n, dim):
     return 0.5 * radius * (NEIGHBOURS_WITHIN_2H / n) ** (1.0 / dim)
 
 
+def fixed_h_or(scene, rule):
+    """h for kernel.neighbours where given (it wins over kernel.h), else kernel.h, else rule()."""
+    from sphsim import resolution
+
+    h = resolution.fixed_h(scene)
+    if h is not None:
+        return h
+    return rule() if scene.kernel.h == AUTO else scene.kernel.h
+
+
 COUNT_KEY = "particles.n"
 
 UNIT_BALL_VOLUME = (2.0, math.pi, 4.0 * math.pi / 3.0)   # length, area, volume of radius 1
@@ -56,9 +66,7 @@ def derive(scene):
     lam = scene.toy_gravity.lam
     if lam == AUTO:
         lam = checked_lambda(star.mass, star.radius, eos.k, eos.n, d, "eos.n")
-    h = scene.kernel.h
-    if h == AUTO:
-        h = scene.kernel.h_factor * auto_smoothing_length(star.radius, scene.particles.n, d)
+    h = fixed_h_or(scene, lambda: scene.kernel.h_factor * auto_smoothing_length(star.radius, scene.particles.n, d))
     return Derived(lam=float(lam), h=float(h), mass=star.mass,
                    radius=toy_star_radius(star.mass, lam, eos.k, eos.n, d),
                    extra={"particles.mass": star.mass / scene.particles.n,

@@ -1,0 +1,82 @@
+"""kernel.neighbours: the resolution knob, as a target mean neighbour count.
+
+A count N_ngb of neighbours inside the kernel's support (radius SUPPORT h) at the scene's mean
+number density n = 1/s^d (s: the scene's mean_spacing) is N_ngb = V_d (SUPPORT h / s)^d, V_d the
+unit ball's volume. So one number sets both smoothings: fixed h = eta s and variable h's
+h_i = eta (m_i/rho_i)^(1/d), with eta = (N_ngb / V_d)^(1/d) / SUPPORT.
+
+`auto` grows the count with the particle number N: SPH converges only when h -> 0 and
+N_ngb -> infinity together (Zhu, Hernquist & Li 2015, ApJ 800, 6, argue N_ngb ~ N^0.5), and at
+a fixed count the error stops falling. AUTO_LAW holds the law measured for sphsim (README, "The
+price of accuracy"); it never goes below the kernel's own ETA count.
+"""
+from sphsim.config import AUTO, UNSET
+from sphsim.scenes.toy_star import UNIT_BALL_VOLUME
+
+# N_ngb = A_d N^P, measured (README): the count at which the 2D static star's error stops
+# falling, fitted over N = 400 to 6400 with wendland_c4.
+AUTO_EXPONENT = 0.5
+AUTO_COEFFICIENT = (1.0, 1.0, 1.0)
+
+
+def eta_for(neighbours, kind, dim):
+    """eta = h / s that puts `neighbours` inside the support of kernel `kind` at mean density."""
+    from sphsim import kernels
+
+    support = kernels.kernel_module(kind).SUPPORT
+    return (neighbours / UNIT_BALL_VOLUME[dim - 1]) ** (1.0 / dim) / support
+
+
+def neighbours_for(eta, kind, dim):
+    """The mean neighbour count inside the support at eta = h / s (the inverse of eta_for)."""
+    from sphsim import kernels
+
+    support = kernels.kernel_module(kind).SUPPORT
+    return UNIT_BALL_VOLUME[dim - 1] * (support * eta) ** dim
+
+
+def auto_neighbours(n, kind, dim):
+    """The `auto` count for N particles: AUTO_LAW, at least the kernel's ETA count."""
+    from sphsim import kernels
+
+    floor = neighbours_for(kernels.kernel_module(kind).ETA, kind, dim)
+    return max(floor, AUTO_COEFFICIENT[dim - 1] * n ** AUTO_EXPONENT)
+
+
+def target(scene):
+    """The scene's target count (kernel.neighbours resolved), or None where kernel.h rules."""
+    from sphsim.scenes import scene_module
+
+    count = scene.kernel.neighbours
+    if count == UNSET:
+        return None
+    if count == AUTO:
+        return auto_neighbours(scene_module(scene.scene).particle_count(scene), scene.kernel.kind, scene.dim)
+    return float(count)
+
+
+def target_eta(scene):
+    """eta of kernel.neighbours, or None where it is not set."""
+    count = target(scene)
+    return None if count is None else eta_for(count, scene.kernel.kind, scene.dim)
+
+
+def fixed_h(scene):
+    """h of kernel.neighbours at the scene's mean spacing, or None where it is not set."""
+    from sphsim.scenes import scene_module
+
+    eta = target_eta(scene)
+    return None if eta is None else eta * scene_module(scene.scene).mean_spacing(scene)
+
+
+def parameters(scene, derived, params):
+    """The resolved count for the snapshot: kernel.neighbours (at mean density: from variable
+    h's eta, else from h), and the rule it came from."""
+    from sphsim.scenes import scene_module
+
+    eta = params.get("variable_h.eta") if "variable_h" in scene.effects else None
+    if eta is None:
+        eta = derived.h / scene_module(scene.scene).mean_spacing(scene)
+    rule = {"kernel.h_rule": "kernel.neighbours"} if target(scene) is not None else {}
+    return {"kernel.neighbours": neighbours_for(eta, scene.kernel.kind, scene.dim),
+            "kernel.neighbours_rule": str(scene.kernel.neighbours), **rule}
