@@ -1,19 +1,20 @@
 """The price of accuracy: error against wall time for each knob, over the verification cases.
 
-Knobs: particle count (over two decades, for each kernel), kernel, smoothing length (a factor
-on the scene's h rule) and time step (the Courant factor of dt: auto). Cases: the 2D static star
-(L1 density error), the 1D m = 2 mode (frequency error) and the Sod tube (L1 density error at
-t = 0.2). The grids are the shipped sweeps sweeps/accuracy_*.yaml, run by the sweep machinery on
-one local Dask cluster (one single-threaded worker per core, so a wall time is one run on one
-core) after every worker has run each kernel once, so compilation stays out of the timings.
-Writes a CSV and a log-log plot of error against time with each case's Pareto front, and prints
-the cheapest setting that reaches 10%, 1% and 0.1% error on each case.
+Knobs: particle count (over two decades, for each kernel), kernel, the neighbour count inside the
+support (kernel.neighbours: the lecture's rule of ~11 at any N, a count growing with N (auto), or a
+sweep of counts at one N), fixed against variable smoothing length, and the time step (the Courant
+factor of dt: auto). Cases: the 2D static star (L1 density error), the 1D m = 2 mode (frequency
+error) and the Sod tube (L1 density error at t = 0.2). The grids are the shipped sweeps
+sweeps/accuracy_*.yaml, run by the sweep machinery on one local Dask cluster (one single-threaded
+worker per core, so a wall time is one run on one core) after every worker has run each kernel
+once, so compilation stays out of the timings. Writes a CSV (with each run's resolved neighbour
+count, read from its last snapshot) and a log-log plot of error against time with each case's
+Pareto front, prints the cheapest setting that reaches 10%, 1% and 0.1% error on each case and
+the convergence rate (error ~ N^-p) of each N sweep.
 
     python benchmarks/accuracy_cost.py [--quick] [--workers 2] [--out output/accuracy_cost] [--docs]
 
 Finished runs are kept in OUT/CASE/results.csv and not run again: delete OUT to time afresh.
-Fixed against variable h: each sweep's last block adds the variable_h effect (column `smoothing`).
-"""
 import argparse
 import csv
 import dataclasses
@@ -78,7 +79,7 @@ def main():
     rows = table(out)
     write_csv(rows, out / "accuracy_cost.csv")
     report(rows)
-    draw(out, out / "accuracy_cost.png")
+    draw(out, out / "accuracy_cost.png", rows)
     print(f"\ntable: {out / 'accuracy_cost.csv'}\nplot: {out / 'accuracy_cost.png'}")
     if args.docs:
         for name in ("accuracy_cost.csv", "accuracy_cost.png"):
@@ -86,19 +87,50 @@ def main():
 
 
 def table(out):
-    """One row per finished run of every case: case, n, kernel, h factor, cfl, fixed or variable h,
-    error, wall time."""
+    """One row per finished run of every case: case, n, kernel, neighbour rule and resolved count,
+    cfl, fixed or variable h, error, wall time."""
     rows = []
     for case, (_, error, n_key, _) in CASES.items():
         _, results = sweep_plot.load(out / case)
-        rows += [{"case": case, "n": int(r[n_key]), "kernel": r["kernel.kind"], "h_factor": r["kernel.h_factor"],
-                      "cfl": r["time.cfl"], "smoothing": smoothing(r), "error": r[error], "wall_s": r["wall_s"]}
+        rows += [{"case": case, "n": int(r[n_key]), "kernel": r["kernel.kind"], "neighbours_rule": rule(r),
+                  "neighbours": round(resolved_neighbours(r), 2), "cfl": r.get("time.cfl") or 0.3,
+                  "smoothing": smoothing(r), "error": r[error], "wall_s": r["wall_s"]}
                  for r in results]
     return rows
 
 
+def rule(result):
+    """'h rule' (the scene's kernel.h rule), 'auto' or 'count' (a fixed kernel.neighbours)."""
+    value = result.get("kernel.neighbours", "none")
+    return {"none": "h rule", "": "h rule", "auto": "auto"}.get(value, "count") if isinstance(value, str) else "count"
+
+
+def resolved_neighbours(result):
+    """The mean neighbour count inside the support the run used (its last snapshot's parameters)."""
+    from sphsim.io import read_snapshot
+
+    last = sorted(Path(result["folder"]).glob("snapshot_*.h5"))[-1]
+    return float(read_snapshot(last).parameters["kernel.neighbours"])
+
+
 def smoothing(result):
     return "variable h" if "variable_h" in str(result.get("effects", "")) else "fixed h"
+
+
+def rates(rows):
+    """{(case, kernel, rule, smoothing): p} of error ~ N^-p, least squares over each N sweep."""
+    import numpy as np
+
+    groups = {}
+    for r in rows:
+        if r["neighbours_rule"] != "count" and r["cfl"] == 0.3:
+            groups.setdefault((r["case"], r["kernel"], r["neighbours_rule"], r["smoothing"]), []).append(r)
+    out = {}
+    for key, mine in groups.items():
+        if len({r["n"] for r in mine}) >= 3:
+            n, e = np.log([r["n"] for r in mine]), np.log([r["error"] for r in mine])
+            out[key] = -np.polyfit(n, e, 1)[0]
+    return out
 
 
 def write_csv(rows, path):
@@ -123,25 +155,46 @@ def report(rows):
             if r is None:
                 print(f"{case:<10} {target:>7.1%}  not reached (best {min(r['error'] for r in mine):.2%})")
                 continue
-            print(f"{case:<10} {target:>7.1%}  N = {r['n']}, {r['kernel']}, h x {r['h_factor']}, "
-                  f"cfl {r['cfl']}, {r['smoothing']}: error {r['error']:.3%} in {r['wall_s']:.2f} s")
+            print(f"{case:<10} {target:>7.1%}  N = {r['n']}, {r['kernel']}, {r['neighbours']:.3g} neighbours "
+                  f"({r['neighbours_rule']}), cfl {r['cfl']}, {r['smoothing']}: error {r['error']:.3%} in {r['wall_s']:.2f} s")
+    print("\nconvergence: error ~ N^-p over each N sweep")
+    for (case, kernel, how, smooth), p in sorted(rates(rows).items()):
+        print(f"{case:<10} {kernel:<19} {how:<7} {smooth:<11} p = {p:.2f}")
 
 
-def draw(out, path):
+# Lines drawn over the sweep machinery's panel: (label, which rows, style).
+SERIES = (
+    ("wendland_c4, neighbours auto", lambda r: r["neighbours_rule"] == "auto" and r["smoothing"] == "fixed h"
+     and r["cfl"] == 0.3, dict(fmt="D-", color="tab:green")),
+    ("wendland_c4, auto, variable h", lambda r: r["smoothing"] == "variable h", dict(fmt="s--", color="tab:purple")),
+    ("neighbour count at one N", lambda r: r["neighbours_rule"] == "count", dict(fmt="^:", color="tab:brown")),
+)
+
+
+def draw(out, path, rows):
     plt = sweep_plot._plt()
-    fig, axes = plt.subplots(1, len(CASES), figsize=(15, 4.6), constrained_layout=True)
+    fig, axes = plt.subplots(1, len(CASES), figsize=(15, 4.8), constrained_layout=True)
     for ax, (case, (_, error, _, title)) in zip(axes, CASES.items()):
-        spec, rows = sweep_plot.load(out / case)
-        x, group, others = sweep_plot.axes_of(spec, rows)
-        sweep_plot.pareto_panel(ax, rows, error, x, group, others, title)
-        variable = sorted((r for r in rows if smoothing(r) == "variable h" and isinstance(r[error], float)),
-                          key=lambda r: r[x])
-        if variable:   # drawn over its crosses: the fixed-against-variable-h axis
-            ax.plot([r["wall_s"] for r in variable], [r[error] for r in variable], "s--", ms=5,
-                    color="tab:purple", label=f"variable h ({variable[0]['kernel.kind']}), {x} sweep")
+        spec, results = sweep_plot.load(out / case)
+        x, group, others = sweep_plot.axes_of(spec, results)
+        sweep_plot.pareto_panel(ax, results, error, x, group, others, title)
+        mine = [r for r in rows if r["case"] == case]
+        for name, keep, style in SERIES:   # drawn over their crosses
+            line = sorted((r for r in mine if keep(r)), key=lambda r: (r["n"], r["neighbours"]))
+            if line:
+                ax.plot([r["wall_s"] for r in line], [r["error"] for r in line], style["fmt"], ms=5,
+                        color=style["color"], label=name + _span(line))
         ax.set_ylabel("relative error")
-    axes[0].legend(fontsize=8)
+        ax.legend(fontsize=7)
     fig.savefig(path, dpi=100)
+
+
+def _span(line):
+    """' (N = a-b)' or ' (N = n: k-l neighbours)': what a series sweeps."""
+    ns, ks = [r["n"] for r in line], [r["neighbours"] for r in line]
+    if len(set(ns)) == 1:
+        return f" (N = {ns[0]}: {min(ks):.3g}-{max(ks):.3g})"
+    return f" (N = {min(ns)}-{max(ns)}, {min(ks):.3g}-{max(ks):.3g} ngb)"
 
 
 if __name__ == "__main__":

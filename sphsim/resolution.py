@@ -7,16 +7,17 @@ h_i = eta (m_i/rho_i)^(1/d), with eta = (N_ngb / V_d)^(1/d) / SUPPORT.
 
 `auto` grows the count with the particle number N: SPH converges only when h -> 0 and
 N_ngb -> infinity together (Zhu, Hernquist & Li 2015, ApJ 800, 6, argue N_ngb ~ N^0.5), and at
-a fixed count the error stops falling. AUTO_LAW holds the law measured for sphsim (README, "The
-price of accuracy"); it never goes below the kernel's own ETA count.
+a fixed count the error stops falling. AUTO_EXPONENT and AUTO_COEFFICIENT hold the law measured
+for sphsim (README, "The price of accuracy"); it never goes below the kernel's own ETA count.
 """
 from sphsim.config import AUTO, UNSET
 from sphsim.scenes.toy_star import UNIT_BALL_VOLUME
 
-# N_ngb = A_d N^P, measured (README): the count at which the 2D static star's error stops
-# falling, fitted over N = 400 to 6400 with wendland_c4.
-AUTO_EXPONENT = 0.5
-AUTO_COEFFICIENT = (1.0, 1.0, 1.0)
+# N_ngb = A_d N^P, measured on this code (README, "The price of accuracy"): the count that
+# minimises the settled 2D star's density error with wendland_c4 (fixed h, seed 42) is about
+# 23, 32, 44 and >= 56 at N = 400, 1600, 6400 and 25600, which 5 N^0.25 fits.
+AUTO_EXPONENT = 0.25
+AUTO_COEFFICIENT = (1.0, 5.0, 5.0)
 
 
 def eta_for(neighbours, kind, dim):
@@ -36,7 +37,7 @@ def neighbours_for(eta, kind, dim):
 
 
 def auto_neighbours(n, kind, dim):
-    """The `auto` count for N particles: AUTO_LAW, at least the kernel's ETA count."""
+    """The `auto` count for N particles: A_d N^P, at least the kernel's ETA count."""
     from sphsim import kernels
 
     floor = neighbours_for(kernels.kernel_module(kind).ETA, kind, dim)

@@ -100,3 +100,48 @@ def test_wendland_eta_matches_the_spline_width(name):
 
     eta = kernels.kernel_module(name).ETA
     assert eta * width(name) == pytest.approx(1.2 * width("cubic_spline"), rel=0.02)
+
+
+def _relaxed_lattice(kind, neighbours, t_end=15.0):
+    """A perturbed square lattice (spacing a, offsets up to 0.1a) filling the 2D toy star's disc,
+    relaxed with damping into the star at a fixed h holding `neighbours` inside the support."""
+    from helpers import scene
+    from sphsim.particles import new_particles
+    from sphsim.simulation import Simulation
+
+    radius, rng = 0.75, np.random.default_rng(1)
+    a = radius * math.sqrt(math.pi / 900)
+    grid = np.arange(-radius, radius + a, a)
+    pts = np.stack(np.meshgrid(grid, grid)).reshape(2, -1)
+    pts = pts[:, np.hypot(*pts) < radius]
+    pts += rng.uniform(-0.1, 0.1, pts.shape) * a
+    n = pts.shape[1]
+    sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "damping"], particles={"n": n},
+                           kernel={"kind": kind, "neighbours": neighbours},
+                           time={"t_end": t_end, "dt": "auto"}, output={"every": t_end}))
+    x = np.zeros((3, n))
+    x[:2] = pts
+    sim.state, _ = sim.forces(new_particles(x, np.zeros((3, n)), np.full(n, 2.0 / n), sim.derived.h))
+    return sim.run_to_end()
+
+
+def nearest_over_spacing(S, inside=0.6 * 0.75):
+    """Each inner particle's nearest-neighbour distance over its local spacing sqrt(m/rho)."""
+    r = np.hypot(S.x[0], S.x[1])
+    d = np.hypot(S.x[0][:, None] - S.x[0], S.x[1][:, None] - S.x[1])
+    np.fill_diagonal(d, np.inf)
+    inner = r < inside
+    return d.min(axis=1)[inner] / np.sqrt(S.m / S.rho)[inner]
+
+
+def test_wendland_kernels_do_not_pair_at_120_neighbours_where_the_cubic_spline_does():
+    # The pairing instability (Dehnen & Aly 2012): B-splines at large neighbour counts pull
+    # particles into pairs; Wendland kernels keep them apart. Measured here (N = 890, 2D,
+    # t = 15, ~520 inner particles): cubic spline 92% of inner particles closer than half their
+    # spacing to another (median 0.03 spacings), wendland_c4 / c6 none (closest 0.71 / 0.72,
+    # median 0.94 / 0.93).
+    spline = nearest_over_spacing(_relaxed_lattice("cubic_spline", 120))
+    assert np.mean(spline < 0.5) > 0.5
+    for kind in ("wendland_c4", "wendland_c6"):
+        ratio = nearest_over_spacing(_relaxed_lattice(kind, 120))
+        assert ratio.min() > 0.5 and np.median(ratio) > 0.85, kind

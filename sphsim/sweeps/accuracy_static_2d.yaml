@@ -4,13 +4,17 @@
 scene: collapse
 set: {time.dt: auto, time.t_end: 20.0, output.every: 20.0}
 vary:
-  - particles.n: [100, 200, 400, 800, 1600, 3200, 6400, 12800]   # two decades per kernel
-    kernel.kind: [truncated_gaussian, cubic_spline, wendland_c2]
-  - {particles.n: 1600, kernel.kind: cubic_spline, kernel.h_factor: [0.8, 1.3, 1.6]}
-  - {particles.n: 1600, kernel.kind: cubic_spline, time.cfl: [0.15, 0.6]}
-  # Fixed against variable smoothing length (smaller N: variable h costs several times more per
-  # step on the star, whose edge takes the largest h, which the cells follow).
-  - {particles.n: [100, 200, 400, 800], kernel.kind: truncated_gaussian,
+  # The lecture's h rule (about 11 neighbours inside the support at any N): errors stop falling.
+  - particles.n: [100, 400, 1600, 6400]
+    kernel.kind: [truncated_gaussian, cubic_spline]
+    kernel.neighbours: [none]
+  # The neighbour count growing with N (kernel.neighbours: auto), on a kernel that does not pair.
+  - {particles.n: [100, 400, 1600, 6400], kernel.kind: wendland_c4, kernel.neighbours: auto}
+  # The neighbour axis at one N.
+  - {particles.n: 1600, kernel.kind: wendland_c4, kernel.neighbours: [16, 26, 40, 64, 100]}
+  - {particles.n: 1600, kernel.kind: wendland_c4, kernel.neighbours: auto, time.cfl: [0.15, 0.6]}
+  # Fixed against variable smoothing length at the same auto neighbour count.
+  - {particles.n: [100, 400, 1600], kernel.kind: wendland_c4, kernel.neighbours: auto,
      effects: [[pressure, toy_gravity, damping, variable_h]]}
 record: [profile_error, wall_s]
 plot: {x: particles.n, group: kernel.kind, pareto: profile_error}
