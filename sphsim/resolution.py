@@ -8,16 +8,19 @@ h_i = eta (m_i/rho_i)^(1/d), with eta = (N_ngb / V_d)^(1/d) / SUPPORT.
 `auto` grows the count with the particle number N: SPH converges only when h -> 0 and
 N_ngb -> infinity together (Zhu, Hernquist & Li 2015, ApJ 800, 6, argue N_ngb ~ N^0.5), and at
 a fixed count the error stops falling. AUTO_EXPONENT and AUTO_COEFFICIENT hold the law measured
-for sphsim (README, "The price of accuracy"); it never goes below the kernel's own ETA count.
+for sphsim with wendland_c4 (README, "The price of accuracy"), meant for the Wendland kernels:
+the B-splines pair up at the larger counts (tests/test_kernels.py).
 """
 from sphsim.config import AUTO, UNSET
 from sphsim.scenes.toy_star import UNIT_BALL_VOLUME
 
-# N_ngb = A_d N^P, measured on this code (README, "The price of accuracy"): the count that
-# minimises the settled 2D star's density error with wendland_c4 (fixed h, seed 42) is about
-# 23, 32, 44 and >= 56 at N = 400, 1600, 6400 and 25600, which 5 N^0.25 fits.
+# N_ngb = A_d N^P, measured on this code with wendland_c4 (README, "The price of accuracy"): the
+# count that minimises the settled 2D star's density error (fixed h, seed 42) is about 23, 32, 44
+# and >= 56 at N = 400, 1600, 6400 and 25600, which 5 N^0.25 fits; the 1D m = 2 mode (variable
+# h) is best near 6-10 at N = 100-800 and breaks up at 6 for N = 400 (3 N^0.25 keeps 9.5-16);
+# the 3D star is best at 40 or fewer at N = 1000 and near 60 at 8000.
 AUTO_EXPONENT = 0.25
-AUTO_COEFFICIENT = (1.0, 5.0, 5.0)
+AUTO_COEFFICIENT = (3.0, 5.0, 7.0)
 
 
 def eta_for(neighbours, kind, dim):
@@ -36,12 +39,9 @@ def neighbours_for(eta, kind, dim):
     return UNIT_BALL_VOLUME[dim - 1] * (support * eta) ** dim
 
 
-def auto_neighbours(n, kind, dim):
-    """The `auto` count for N particles: A_d N^P, at least the kernel's ETA count."""
-    from sphsim import kernels
-
-    floor = neighbours_for(kernels.kernel_module(kind).ETA, kind, dim)
-    return max(floor, AUTO_COEFFICIENT[dim - 1] * n ** AUTO_EXPONENT)
+def auto_neighbours(n, dim):
+    """The `auto` count for N particles in `dim` dimensions: A_d N^P."""
+    return AUTO_COEFFICIENT[dim - 1] * n ** AUTO_EXPONENT
 
 
 def target(scene):
@@ -52,7 +52,7 @@ def target(scene):
     if count == UNSET:
         return None
     if count == AUTO:
-        return auto_neighbours(scene_module(scene.scene).particle_count(scene), scene.kernel.kind, scene.dim)
+        return auto_neighbours(scene_module(scene.scene).particle_count(scene), scene.dim)
     return float(count)
 
 

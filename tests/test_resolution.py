@@ -58,20 +58,20 @@ def test_variable_h_holds_the_asked_neighbour_count():
     assert mean_count(S.x[:2], 2.0 * S.h, inner) == pytest.approx(target, rel=0.03)
 
 
-def test_auto_follows_the_law_above_the_kernels_own_count_and_is_recorded():
-    from sphsim import kernels
+def test_auto_follows_the_law_and_is_recorded():
     from sphsim.simulation import resolved_parameters
 
-    floor = resolution.neighbours_for(kernels.kernel_module("wendland_c4").ETA, "wendland_c4", 2)
-    coefficient = resolution.AUTO_COEFFICIENT[1]
-    for n in (100, 400, 6400, 25600):
-        sc = scene(dim=2, particles={"n": n}, kernel={"kind": "wendland_c4", "neighbours": "auto"})
+    for dim, n in ((1, 100), (2, 400), (2, 6400), (3, 1000)):
+        sc = scene(dim=dim, particles={"n": n}, kernel={"kind": "wendland_c4", "neighbours": "auto"})
         count = resolution.target(sc)
-        assert count == pytest.approx(max(floor, coefficient * n ** resolution.AUTO_EXPONENT))
+        assert count == pytest.approx(resolution.AUTO_COEFFICIENT[dim - 1] * n ** resolution.AUTO_EXPONENT)
         params = resolved_parameters(sc)
         assert params["kernel.neighbours"] == pytest.approx(count)
         assert params["kernel.neighbours_rule"] == "auto" and params["kernel.h_rule"] == "kernel.neighbours"
-    assert resolution.target(scene(dim=2, particles={"n": 25600}, kernel={"kind": "wendland_c4", "neighbours": "auto"})) > floor
+    # It grows with N: 16x the particles, 2x the neighbours.
+    grow = [resolution.target(scene(dim=2, particles={"n": n}, kernel={"kind": "wendland_c4", "neighbours": "auto"}))
+            for n in (400, 6400)]
+    assert grow[1] / grow[0] == pytest.approx(2.0)
 
 
 def test_neighbours_win_over_kernel_h_and_none_leaves_h_alone():
