@@ -15,6 +15,7 @@ the convergence rate (error ~ N^-p) of each N sweep.
     python benchmarks/accuracy_cost.py [--quick] [--workers 2] [--out output/accuracy_cost] [--docs]
 
 Finished runs are kept in OUT/CASE/results.csv and not run again: delete OUT to time afresh.
+"""
 import argparse
 import csv
 import dataclasses
@@ -93,7 +94,7 @@ def table(out):
     for case, (_, error, n_key, _) in CASES.items():
         _, results = sweep_plot.load(out / case)
         rows += [{"case": case, "n": int(r[n_key]), "kernel": r["kernel.kind"], "neighbours_rule": rule(r),
-                  "neighbours": round(resolved_neighbours(r), 2), "cfl": r.get("time.cfl") or 0.3,
+                  "neighbours": round(resolved_neighbours(r, out / case), 2), "cfl": r.get("time.cfl") or 0.3,
                   "smoothing": smoothing(r), "error": r[error], "wall_s": r["wall_s"]}
                  for r in results]
     return rows
@@ -105,11 +106,12 @@ def rule(result):
     return {"none": "h rule", "": "h rule", "auto": "auto"}.get(value, "count") if isinstance(value, str) else "count"
 
 
-def resolved_neighbours(result):
-    """The mean neighbour count inside the support the run used (its last snapshot's parameters)."""
+def resolved_neighbours(result, sweep_dir):
+    """The mean neighbour count inside the support the run used (its last snapshot's parameters;
+    the results table names its folder relative to the sweep's)."""
     from sphsim.io import read_snapshot
 
-    last = sorted(Path(result["folder"]).glob("snapshot_*.h5"))[-1]
+    last = sorted((Path(sweep_dir) / result["folder"]).glob("snapshot_*.h5"))[-1]
     return float(read_snapshot(last).parameters["kernel.neighbours"])
 
 
@@ -162,39 +164,63 @@ def report(rows):
         print(f"{case:<10} {kernel:<19} {how:<7} {smooth:<11} p = {p:.2f}")
 
 
-# Lines drawn over the sweep machinery's panel: (label, which rows, style).
+# One line per series: (label, which rows, style); rows on none of them are crosses.
 SERIES = (
+    ("{kernel}, kernel.h rule", lambda r: r["neighbours_rule"] == "h rule" and r["cfl"] == 0.3
+     and r["smoothing"] == "fixed h", dict(fmt="o-")),
     ("wendland_c4, neighbours auto", lambda r: r["neighbours_rule"] == "auto" and r["smoothing"] == "fixed h"
      and r["cfl"] == 0.3, dict(fmt="D-", color="tab:green")),
     ("wendland_c4, auto, variable h", lambda r: r["smoothing"] == "variable h", dict(fmt="s--", color="tab:purple")),
-    ("neighbour count at one N", lambda r: r["neighbours_rule"] == "count", dict(fmt="^:", color="tab:brown")),
+    ("wendland_c4, neighbour count at one N", lambda r: r["neighbours_rule"] == "count", dict(fmt="^:", color="tab:brown")),
 )
 
 
 def draw(out, path, rows):
     plt = sweep_plot._plt()
-    fig, axes = plt.subplots(1, len(CASES), figsize=(15, 4.8), constrained_layout=True)
-    for ax, (case, (_, error, _, title)) in zip(axes, CASES.items()):
-        spec, results = sweep_plot.load(out / case)
-        x, group, others = sweep_plot.axes_of(spec, results)
-        sweep_plot.pareto_panel(ax, results, error, x, group, others, title)
-        mine = [r for r in rows if r["case"] == case]
-        for name, keep, style in SERIES:   # drawn over their crosses
-            line = sorted((r for r in mine if keep(r)), key=lambda r: (r["n"], r["neighbours"]))
-            if line:
-                ax.plot([r["wall_s"] for r in line], [r["error"] for r in line], style["fmt"], ms=5,
-                        color=style["color"], label=name + _span(line))
-        ax.set_ylabel("relative error")
-        ax.legend(fontsize=7)
+    fig, axes = plt.subplots(1, len(CASES), figsize=(15, 6.2), constrained_layout=True)
+    for ax, (case, (_, _, _, title)) in zip(axes, CASES.items()):
+        panel(ax, [r for r in rows if r["case"] == case], title)
     fig.savefig(path, dpi=100)
 
 
+def panel(ax, mine, title):
+    """Error against wall time: the series, the other runs as crosses, the Pareto front in red."""
+    drawn = []
+    for name, keep, style in SERIES:
+        chosen = [r for r in mine if keep(r)]
+        for kernel in sorted({r["kernel"] for r in chosen}):
+            line = sorted((r for r in chosen if r["kernel"] == kernel), key=lambda r: (r["n"], r["neighbours"]))
+            ax.plot([r["wall_s"] for r in line], [r["error"] for r in line], style["fmt"], ms=5,
+                    color=style.get("color"), label=name.format(kernel=kernel) + _span(line))
+            drawn += line
+        if style["fmt"].startswith("^"):   # the count sweep: label each point with its count
+            for r in chosen:
+                ax.annotate(f"{r['neighbours']:.3g}", (r["wall_s"], r["error"]), fontsize=7,
+                            xytext=(4, 0), textcoords="offset points", color="tab:brown")
+    off = [r for r in mine if r not in drawn]
+    if off:
+        ax.plot([r["wall_s"] for r in off], [r["error"] for r in off], "x", color="k", label="time.cfl 0.15 / 0.6")
+    front = sweep_plot.pareto(mine, "error")
+    ax.plot([r["wall_s"] for r in front], [r["error"] for r in front], "-", color="red", lw=2.5, alpha=0.35,
+            label="Pareto front")
+    for target in TARGETS:
+        ax.axhline(target, color="0.8", lw=0.8, ls=":")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("wall time per run [s] (1 core)")
+    ax.set_ylabel("relative error")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.2)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1)
+
+
 def _span(line):
-    """' (N = a-b)' or ' (N = n: k-l neighbours)': what a series sweeps."""
+    """' (N = a-b, k-l neighbours)' or ' (N = n: k-l neighbours)': what a series sweeps."""
     ns, ks = [r["n"] for r in line], [r["neighbours"] for r in line]
+    counts = f"{min(ks):.3g}" if min(ks) == max(ks) else f"{min(ks):.3g}-{max(ks):.3g}"
     if len(set(ns)) == 1:
-        return f" (N = {ns[0]}: {min(ks):.3g}-{max(ks):.3g})"
-    return f" (N = {min(ns)}-{max(ns)}, {min(ks):.3g}-{max(ks):.3g} ngb)"
+        return f" (N = {ns[0]}: {counts} neighbours)"
+    return f" (N = {min(ns)}-{max(ns)}, {counts} neighbours)"
 
 
 if __name__ == "__main__":
