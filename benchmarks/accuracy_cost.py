@@ -171,8 +171,23 @@ SERIES = (
     ("wendland_c4, neighbours auto", lambda r: r["neighbours_rule"] == "auto" and r["smoothing"] == "fixed h"
      and r["cfl"] == 0.3, dict(fmt="D-", color="tab:green")),
     ("wendland_c4, auto, variable h", lambda r: r["smoothing"] == "variable h", dict(fmt="s--", color="tab:purple")),
-    ("wendland_c4, neighbour count at one N", lambda r: r["neighbours_rule"] == "count", dict(fmt="^:", color="tab:brown")),
+    ("wendland_c4, neighbour count at one N", lambda r: r["neighbours_rule"] == "count" and r["count_axis"],
+     dict(fmt="^:", color="tab:brown")),
+    ("wendland_c4, a fixed count", lambda r: r["neighbours_rule"] == "count" and not r["count_axis"],
+     dict(fmt="v-.", color="tab:olive")),
 )
+
+
+def mark_count_axis(mine):
+    """Flag the fixed-count rows at the N with the most of them (the count sweep); the others,
+    and that N's row of the same count, form a fixed-count N sweep, drawn as its own line."""
+    from collections import Counter
+
+    counts = [r for r in mine if r["neighbours_rule"] == "count"]
+    n_axis = Counter(r["n"] for r in counts).most_common(1)[0][0] if counts else None
+    swept = {r["neighbours"] for r in counts if r["n"] != n_axis}
+    out = [dict(r, count_axis=r["n"] == n_axis) for r in mine]
+    return out + [dict(r, count_axis=False) for r in counts if r["n"] == n_axis and r["neighbours"] in swept]
 
 
 def draw(out, path, rows):
@@ -185,7 +200,7 @@ def draw(out, path, rows):
 
 def panel(ax, mine, title):
     """Error against wall time: the series, the other runs as crosses, the Pareto front in red."""
-    drawn = []
+    drawn, mine = [], mark_count_axis(mine)
     for name, keep, style in SERIES:
         chosen = [r for r in mine if keep(r)]
         for kernel in sorted({r["kernel"] for r in chosen}):
