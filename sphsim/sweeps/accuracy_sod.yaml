@@ -8,6 +8,8 @@ vary:
     kernel.neighbours: [none]
   - {shock_tube.n_left: [100, 400, 1600, 6400], kernel.kind: wendland_c4, kernel.neighbours: auto}
   - {shock_tube.n_left: 1600, kernel.kind: wendland_c4, kernel.neighbours: [4, 6, 9, 14]}
+  # A shock wants the fewest stable neighbours: the count sweep's best, 4, up to N_left = 9000.
+  - {shock_tube.n_left: [3200, 6400, 9000], kernel.kind: wendland_c4, kernel.neighbours: 4}
   - {shock_tube.n_left: [400, 1600, 6400], kernel.kind: wendland_c4, kernel.neighbours: auto,
      effects: [[pressure, viscosity, energy, variable_h]]}
 record: [sod_density_error, sod_velocity_error, sod_pressure_error, wall_s]
