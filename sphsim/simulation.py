@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sphsim import io, output
+from sphsim import io, output, resolution
 from sphsim.config import AUTO, flatten, foreign_sections
 from sphsim.diagnostics import DIAGNOSTICS, diagnostics  # noqa: F401 (re-exported)
 from sphsim.errors import SphsimError
@@ -101,6 +101,7 @@ def resolved_parameters(scene, derived=None):
     params = flatten(scene, skip=foreign_sections(scene))
     params.update(parameters(scene, d))
     params.update(resolved_sections(scene, d))
+    params.update(resolution.parameters(scene, d, params))   # the resolved kernel.neighbours
     return params
 
 

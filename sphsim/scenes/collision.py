@@ -22,7 +22,7 @@ from sphsim.measures import centre_of_mass
 from sphsim.output import RELAXED_FILES  # noqa: F401 (re-exported: the name scripts know)
 from sphsim.particles import new_particles
 from sphsim.scenes import toy_star
-from sphsim.scenes.toy_star import Derived, auto_smoothing_length
+from sphsim.scenes.toy_star import Derived, auto_smoothing_length, fixed_h_or
 
 SECTIONS = ("star1", "star2", "collision")
 
@@ -48,10 +48,8 @@ def derive(scene):
     lam = scene.toy_gravity.lam
     if lam == AUTO:
         lam = checked_lambda(s1.mass, s1.radius, eos.k, eos.n, d, "eos.n")
-    h = scene.kernel.h
-    if h == AUTO:
-        # The lecture: h = 0.04/sqrt(N/1000) with N = N1 + N2 (the toy-star rule at R = R1).
-        h = scene.kernel.h_factor * auto_smoothing_length(s1.radius, s1.n + s2.n, d)
+    # The lecture: h = 0.04/sqrt(N/1000) with N = N1 + N2 (the toy-star rule at R = R1).
+    h = fixed_h_or(scene, lambda: scene.kernel.h_factor * auto_smoothing_length(s1.radius, s1.n + s2.n, d))
     mass = s1.mass + s2.mass
     extra = {f"{name}.{key}": value
              for name, spec in (("star1", s1), ("star2", s2))
