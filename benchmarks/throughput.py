@@ -55,11 +55,11 @@ def run_sphsim(dim, n, neighbours, steps, threads, effects):
     scene = scene_from_dict({"dim": dim, "effects": effects, "kernel": {"kind": "cubic_spline", "h": h},
                              "eos": {"k": 0.1, "n": 1.0}, "toy_gravity": {"lambda": 1.0}})
     forces = Forces(scene, derive(scene))
-    S, _ = forces(new_particles(x, np.zeros((3, n)), np.full(n, 1.0 / n), h))   # compile + warm up
+    S = forces(new_particles(x, np.zeros((3, n)), np.full(n, 1.0 / n), h))   # compile + warm up
     forces.timings = dict.fromkeys(forces.timings, 0.0)
     started = time.perf_counter()
     for _ in range(steps):
-        S, _ = forces(S)
+        S = forces(S)
     per_step = (time.perf_counter() - started) / steps
     ngb = mean_neighbours(forces.last_cells, S.x, dim, forces.cut)
     return dict(code="sphsim", dim=dim, n=n, threads=threads, effects=effects, steps=steps,

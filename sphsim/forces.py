@@ -1,24 +1,18 @@
 """Forces: density, equation of state and accelerations with exactly the scene's effects."""
 from time import perf_counter
 
-import numpy as np
-
 from sphsim import kernels, physics
-from sphsim.neighbours.cell_list import build_cells
-from sphsim.particles import permute
+from sphsim.particles import gather
 from sphsim.scheme import load_scheme_module, term_effects
-
-# Cells are a hair wider than the kernel support so that rounding in (x - x_min)/size can never
-# put two particles closer than the support into non-adjacent cells.
-_CELL_MARGIN = 1.0 + 1e-10
-# Variable h: cells sized for 1.05x the largest h of the last step leave room for h to grow
-# within a step (measured: 1.3x faster than 1.2x); a particle that needs more makes the cells
-# grow 1.25x and the density pass rerun.
-_SEARCH_MARGIN = 1.05
+from sphsim.smoothing import scheme_module
 
 
 class Forces:
-    """Callable: S -> (S re-ordered by cell with rho, P, u, cs, a, dudt, vsig filled in, order)."""
+    """Callable: S -> S re-ordered for the neighbour search, with rho, P, u, cs, a, dudt, vsig
+    (and, with adaptive smoothing, h and Omega) filled in.
+
+    `follow` names arrays the caller keeps beside the state (the integrator's half-step
+    velocities): they are re-ordered in place with it, so no caller ever sees the order."""
 
     def __init__(self, scene, derived):
         kmod = kernels.kernel_module(scene.kernel.kind)
@@ -35,22 +29,17 @@ class Forces:
         self.eos_params = physics.eos_module(eos_name).params(scene, derived) if eos_name else None
         self.dim, self.h = scene.dim, derived.h
         self.cut = kmod.SUPPORT * derived.h
-        sigma = kmod.SIGMA[scene.dim - 1]
-        self.wnorm = sigma / derived.h**scene.dim
-        self.gnorm = sigma / derived.h ** (scene.dim + 2)
+        self.smoothing = scheme_module(scene.effects).Smoothing(scene, derived, kmod)
+        self.wnorm = kmod.SIGMA[scene.dim - 1] / derived.h**scene.dim   # fixed h's W(0) / m
         self.timings = dict(neighbours=0.0, density=0.0, force=0.0)   # seconds, accumulated
-        self._overwritten = ("rho", "a", "dudt", "vsig") + (("P", "P_rho2", "cs") if self.needs_eos else ())
-        self.variable = "variable_h" in scene.effects
-        if self.variable:
-            self.smoothing = physics.effect_module("variable_h")   # imported only when named
-            self.support, self.sigma = kmod.SUPPORT, sigma
-            self.h_params = self.smoothing.params(scene, derived)
-            self._overwritten += ("omega",)
-        self.smoothing_report = None   # variable h: what went wrong in the last evaluation, if anything
-        self._density = self._variable_density if self.variable else self._fixed_density
+        self._overwritten = ("rho", "a", "dudt", "vsig", "omega") + (("P", "P_rho2", "cs") if self.needs_eos else ())
 
-    def __call__(self, S):
-        S, cells, geometry = self._density(S)
+    def __call__(self, S, dt=None, follow=()):
+        """The evaluated state; dt (the step that led here) lets adaptive smoothing predict h."""
+        before = dict(self.smoothing.timings)
+        S, geometry = self.smoothing.density(self.module, S, self._overwritten, dt)
+        for phase in before:
+            self.timings[phase] += self.smoothing.timings[phase] - before[phase]
         t0 = perf_counter()
         if self.needs_eos:
             self.module.equation_of_state(S, self.eos_params)
@@ -58,46 +47,23 @@ class Forces:
             self.params[n] = prepare(S, self.params[n])
         self.module.accelerations(S, *geometry, *self.params)
         self.timings["force"] += perf_counter() - t0
-        self.last_cells = cells
-        return S, cells.order
+        for arr in follow:
+            arr[...] = gather(arr, self.smoothing.last_order)
+        return S
 
-    def _timed(self, phase, started):
-        now = perf_counter()
-        self.timings[phase] += now - started
-        return now
+    @property
+    def smoothing_report(self):
+        """What went wrong in the last h solve (adaptive smoothing), if anything; else None."""
+        return self.smoothing.report
 
-    def _fixed_density(self, S):
-        """Cells, re-ordering and rho at the scene's one h; the geometry the force loop takes."""
-        t0 = perf_counter()
-        cells = build_cells(S.x, self.dim, self.cut * _CELL_MARGIN)
-        S = permute(S, cells.order, self._overwritten)
-        t1 = self._timed("neighbours", t0)
-        self.module.density(S, cells.cell_of, cells.rows, self.h, self.wnorm)
-        self._timed("density", t1)
-        return S, cells, (cells.cell_of, cells.rows, self.h, self.wnorm, self.gnorm)
+    @property
+    def last_cells(self):
+        """The fixed-h cell list of the last evaluation (None under adaptive smoothing)."""
+        return getattr(self.smoothing, "last_cells", None)
 
-    def _variable_density(self, S):
-        """h_i, rho_i, Omega_i solved together; cells grown until every h fits (up to h_max).
-        Returns the state, its cells and the geometry the force loop takes."""
-        p = self.h_params
-        h_search = min(p.h_max, _SEARCH_MARGIN * float(S.h.max()) if S.h.size else p.h_max)
-        order = None
-        while True:
-            t0 = perf_counter()
-            cells = build_cells(S.x, self.dim, self.support * h_search * _CELL_MARGIN)
-            S = permute(S, cells.order, self._overwritten)
-            order = cells.order if order is None else order[cells.order]
-            status = np.empty(S.m.size, dtype=np.int8)
-            t1 = self._timed("neighbours", t0)
-            self.module.density(S, cells.cell_of, cells.rows, self.sigma, self.support, p.eta, p.tolerance,
-                                p.max_iterations, p.h_min, h_search, self.smoothing.OMEGA_FLOOR, status)
-            self._timed("density", t1)
-            if h_search >= p.h_max or not (status == 1).any():
-                break
-            h_search = min(p.h_max, 1.25 * h_search)
-        self.smoothing_report = self.smoothing.report(status, S.ids, p)
-        cells = cells._replace(order=order)
-        return S, cells, (cells.cell_of, cells.rows, self.sigma, self.support)
+    @property
+    def h_params(self):
+        return getattr(self.smoothing, "params", None)
 
     def max_dt(self, factor):
         """The smallest step any effect's own timescale allows (inf if none has one)."""

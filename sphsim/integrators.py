@@ -3,8 +3,6 @@ import math
 
 import numpy as np
 
-from sphsim.particles import gather
-
 
 def leapfrog_step(S, dt, forces):
     """Kick-drift-kick: symplectic for position-only forces, dt^2 energy error.
@@ -18,10 +16,12 @@ def leapfrog_step(S, dt, forces):
     S.v[:] = v_half + 0.5 * dt * S.a
     if forces.evolves_u:
         S.u[:] = u_half + 0.5 * dt * S.dudt
-    S, order = forces(S)
-    S.v[:] = gather(v_half, order) + 0.5 * dt * S.a
+    # The evaluation re-orders the particles for its neighbour search; the half-step arrays
+    # follow them, so the order never leaves it.
+    S = forces(S, dt, follow=(v_half,) if u_half is None else (v_half, u_half))
+    S.v[:] = v_half + 0.5 * dt * S.a
     if forces.evolves_u:
-        S.u[:] = gather(u_half, order) + 0.5 * dt * S.dudt
+        S.u[:] = u_half + 0.5 * dt * S.dudt
     return S
 
 

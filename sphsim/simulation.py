@@ -156,11 +156,11 @@ class Simulation:
             self._resume(start)
             return
         state, self.extra_outputs = module.initial_state(scene, self.derived)
-        self.state, _ = self.forces(state)
+        self.state = self.forces(state)
         if scene.eos.kind == "ideal_gas" and not self.state.u.any():
             # Start an adiabatic gas on its polytrope: u = n k rho^(1/n).
             self.state.u[:] = scene.eos.n * scene.eos.k * self.state.rho ** (1.0 / scene.eos.n)
-            self.state, _ = self.forces(self.state)
+            self.state = self.forces(self.state)
         self.step, self.time = 0, 0.0
         self._segment, self._segment_start, self._steps_in_segment = 0, 0.0, 0
         self.next_snapshot = 0

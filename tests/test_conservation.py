@@ -40,7 +40,7 @@ def test_centre_of_mass_follows_the_damped_oscillator():
     S = sim.state
     S.x[0] += 0.3
     S.v[1] += 0.5
-    sim.state, _ = sim.forces(S)   # accelerations for the shifted, moving cloud
+    sim.state = sim.forces(S)   # accelerations for the shifted, moving cloud
     S = sim.state
     M = S.m.sum()
     x0, v0 = (S.m * S.x).sum(axis=1) / M, (S.m * S.v).sum(axis=1) / M

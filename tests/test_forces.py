@@ -27,7 +27,7 @@ def test_density_and_pressure_force_match_reference(kernel, dim):
     forces = Forces(sc, derive(sc))
     S0 = random_state(dim, 300, 0.12, seed=dim)
     x0 = S0.x.copy()
-    S, _ = forces(S0)
+    S = forces(S0)
     rho = naive.density(x0, S0.m, 0.12, kernel, dim)
     np.testing.assert_allclose(unpermute(S, S.rho), rho, rtol=1e-12)
     P = sc.eos.k * rho ** (1 + 1 / sc.eos.n)
@@ -41,7 +41,7 @@ def test_particle_terms_add_toy_gravity_and_damping():
                toy_gravity={"lambda": 1.7}, damping={"nu": 0.3}, kernel={"h": 0.12})
     S0 = random_state(2, 200, 0.12)
     x0, v0 = S0.x.copy(), S0.v.copy()
-    S, _ = Forces(sc, derive(sc))(S0)
+    S = Forces(sc, derive(sc))(S0)
     rho = naive.density(x0, S0.m, 0.12, sc.kernel.kind, 2)
     acc = naive.pressure_acceleration(x0, S0.m, rho, 0.1 * rho**2, 0.12, sc.kernel.kind, 2)
     acc += -1.7 * x0 - 0.3 * v0
@@ -52,7 +52,7 @@ def test_coincident_particles_give_finite_forces():
     sc = scene(dim=3, effects=["pressure", "toy_gravity", "damping"], kernel={"h": 0.1})
     x = np.zeros((3, 4))
     x[0, 3] = 0.05
-    S, _ = Forces(sc, derive(sc))(new_particles(x, np.zeros((3, 4)), np.full(4, 0.25), 0.1))
+    S = Forces(sc, derive(sc))(new_particles(x, np.zeros((3, 4)), np.full(4, 0.25), 0.1))
     assert np.all(np.isfinite(S.a)) and np.all(np.isfinite(S.rho))
     # The three stacked particles feel the fourth only: equal, finite pushes along -x.
     stacked = S.ids < 3
@@ -67,7 +67,7 @@ def test_viscosity_energy_and_mutual_gravity_match_reference(dim):
     S0 = random_state(dim, 250, 0.12, seed=10 + dim)
     S0.u[:] = np.random.default_rng(1).uniform(0.5, 1.5, S0.m.size)
     x0, v0, u0 = S0.x.copy(), S0.v.copy(), S0.u.copy()
-    S, _ = Forces(sc, derive(sc))(S0)
+    S = Forces(sc, derive(sc))(S0)
     rho = naive.density(x0, S0.m, 0.12, "cubic_spline", dim)
     P = (5 / 3 - 1) * rho * u0
     cs = np.sqrt(5 / 3 * P / rho)

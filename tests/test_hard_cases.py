@@ -21,7 +21,7 @@ def with_state(sim, x, v=None, m=None):
     n = x.shape[1]
     v = np.zeros((3, n)) if v is None else v
     m = np.full(n, sim.state.m[0]) if m is None else m
-    sim.state, _ = sim.forces(new_particles(x, v, m, sim.derived.h))
+    sim.state = sim.forces(new_particles(x, v, m, sim.derived.h))
     return sim
 
 

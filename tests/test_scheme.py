@@ -58,7 +58,7 @@ def test_a_scene_without_damping_computes_no_damping():
     free = Simulation(scene(effects=["pressure", "toy_gravity"], **base))
     for sim in (damped, free):
         sim.state.v[0] += 1.0
-        sim.state, _ = sim.forces(sim.state)
+        sim.state = sim.forces(sim.state)
     order = lambda sim: np.argsort(sim.state.ids)
     diff = damped.state.a[:, order(damped)] - free.state.a[:, order(free)]
     # The only difference is -nu v = -1.0 along x.

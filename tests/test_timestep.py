@@ -22,7 +22,7 @@ def test_signal_speed_includes_the_approach_speed_under_viscosity():
     still = Simulation(scene(effects=["pressure", "viscosity"], **base))
     moving = Simulation(scene(effects=["pressure", "viscosity"], **base))
     moving.state.v[:2] = -moving.state.x[:2] * 5.0   # converging flow
-    moving.state, _ = moving.forces(moving.state)
+    moving.state = moving.forces(moving.state)
     assert moving.courant_dt() < 0.5 * still.courant_dt()
 
 

@@ -46,7 +46,7 @@ def test_h_and_density_solve_h_equals_eta_m_over_rho(kernel, dim):
     S0 = clumpy_state(dim, seed=dim)
     x0, m0 = S0.x.copy(), S0.m.copy()
     forces = Forces(sc, derive(sc))
-    S, _ = forces(S0)
+    S = forces(S0)
     assert forces.smoothing_report is None
     h = unpermute(S, S.h)
     assert h.max() / h.min() > 2.0   # the cloud really asks for different h
@@ -63,7 +63,7 @@ def test_grad_h_forces_match_reference(dim):
     S0 = clumpy_state(dim, seed=10 + dim)
     S0.u[:] = np.random.default_rng(1).uniform(0.5, 1.5, S0.m.size)
     x0, v0, m0, u0 = S0.x.copy(), S0.v.copy(), S0.m.copy(), S0.u.copy()
-    S, _ = Forces(sc, derive(sc))(S0)
+    S = Forces(sc, derive(sc))(S0)
     h = unpermute(S, S.h)
     rho, omega = unpermute(S, S.rho), unpermute(S, S.omega)
     P = (5 / 3 - 1) * rho * u0
@@ -121,7 +121,7 @@ def test_a_particle_far_from_the_rest_is_capped_at_h_max_and_reported(tmp_path):
                            output={"every": 0.2}))
     S = sim.state
     S.x[:, 0] = [50.0, 0.0, 0.0]   # one particle 50 star radii away
-    sim.state, _ = sim.forces(S)
+    sim.state = sim.forces(S)
     h_max = sim.forces.h_params.h_max
     warnings = []
     sim.run(tmp_path, warn=warnings.append)
@@ -137,7 +137,7 @@ def test_coincident_particles_stay_finite():
     x = np.zeros((3, 4))
     x[0, 3] = 0.05
     forces = Forces(sc, derive(sc))
-    S, _ = forces(new_particles(x, np.zeros((3, 4)), np.full(4, 0.25), 0.1))
+    S = forces(new_particles(x, np.zeros((3, 4)), np.full(4, 0.25), 0.1))
     assert np.all(np.isfinite(S.a)) and np.all(np.isfinite(S.rho)) and np.all(S.h > 0)
 
 

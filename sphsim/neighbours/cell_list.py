@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sphsim._jit import jit
+from sphsim.neighbours import Ranges
 
 _KEY_LIMIT = 2**62
 _COORD_LIMIT = 2.0**52   # beyond this cell coordinates are no longer exact in float64
@@ -183,3 +184,10 @@ def neighbour_lists(cells, x, dim, cut):
         r2 = ((x[:dim, cand] - x[:dim, i : i + 1]) ** 2).sum(axis=0)
         result.append(np.sort(cand[r2 < cut * cut]))
     return result
+
+
+def cell_ranges(cells):
+    """The cells as the pair loops read them (see tree.Ranges): group = cell, its 3^(d-1) rows."""
+    n_cells, per_cell = cells.rows.shape[0], cells.rows.shape[1]
+    first = np.arange(0, n_cells * per_cell + 1, per_cell, dtype=np.int64)
+    return Ranges(group_of=cells.cell_of, first=first, ranges=cells.rows.reshape(-1, 2))

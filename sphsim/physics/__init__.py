@@ -2,7 +2,8 @@
 
 An effect module defines
   STAGE          "pair" (summed over neighbours) or "particle" (once per particle); "smoothing"
-                 for variable_h alone, which changes the loops instead of adding a term
+                 for an effect that changes how h is found instead of adding a term (listed in
+                 SMOOTHING_EFFECTS; it names its scheme, SCHEME, a module of sphsim/smoothing/)
   NEEDS_EOS      True when its term reads pressure or sound speed
   <Name>Params   a NamedTuple of its parameters, defined in the module (so numba caches it) and
                  named uniquely: numba's parallel lowering confuses same-named NamedTuple classes
@@ -35,6 +36,10 @@ EFFECTS = {
     "variable_h": "sphsim.physics.variable_h",
 }
 
+# Effects that are a smoothing-length scheme rather than a term (STAGE "smoothing"): listed here
+# so that a fixed-h scene never imports them to ask.
+SMOOTHING_EFFECTS = ("variable_h",)
+
 EOS = {
     "polytropic": "sphsim.physics.polytropic",
     "ideal_gas": "sphsim.physics.ideal_gas",
@@ -52,8 +57,9 @@ def eos_module(name):
 
 
 def smoothing_sections(scene, derived):
-    """(effects, sections) that carry variable_h, 'auto' resolved, into a scene derived from this
-    one (a relaxation); ([], {}) with fixed h, without importing variable_h at all."""
-    if "variable_h" not in scene.effects:
+    """(effects, sections) that carry the scene's smoothing scheme, 'auto' resolved, into a scene
+    derived from this one (a relaxation); ([], {}) with fixed h, without importing anything."""
+    names = [name for name in scene.effects if name in SMOOTHING_EFFECTS]
+    if not names:
         return [], {}
-    return effect_module("variable_h").sections(scene, derived)
+    return effect_module(names[0]).sections(scene, derived)

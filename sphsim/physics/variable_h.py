@@ -6,20 +6,22 @@ f(h) = rho(h) - m_i (eta/h)^d, and the forces carry the grad-h term
 Omega_i = 1 + (h_i / (d rho_i)) sum_j m_j dW_ij/dh_i through P_i / (Omega_i rho_i^2), which keeps
 momentum and energy conserved when h varies in space and time.
 
-This is not a term: it changes the density and force loops themselves (sphsim/scheme.py writes
-the variable-h drivers when a scene names it), so a fixed-h scene compiles none of it.
+This is not a term but a smoothing scheme: its solver and loops are sphsim/smoothing/adaptive.py
+(SCHEME), which the generated drivers use when a scene names it, so a fixed-h scene compiles none
+of it. This module is its configuration: parameters, the eta rule and the report.
 """
 from typing import NamedTuple
 
 STAGE = "smoothing"
 NEEDS_EOS = False
+SCHEME = "sphsim.smoothing.adaptive"
 
 # Omega_i falls towards 0 only for a particle with almost no neighbours (its density is all
 # self-contribution); the floor keeps P/(Omega rho^2) finite for such a particle.
 OMEGA_FLOOR = 0.1
 # Auto bounds on h, as factors of the scene's fixed-h rule: wide enough for the density range of
 # the shipped scenes (Sod: 8x), narrow enough that a particle flying off (whose h would grow
-# without bound) cannot make the cells, which follow the largest h, swallow the whole domain.
+# without bound) stays an SPH particle with a bounded search.
 H_MAX_FACTOR = 5.0
 H_MIN_FACTOR = 0.02
 

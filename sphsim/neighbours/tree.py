@@ -1,0 +1,242 @@
+"""A kd-tree whose nodes carry their bounding box and largest smoothing length: each particle's
+candidates follow its own h, whatever the largest h in the scene.
+
+Nodes split their tight bounding box at the midpoint of its longest side (coincident particles,
+a box of zero extent, stay one leaf), so a particle 1e6 radii away costs one extra level and a
+clump 1e-3 R across is refined like any other region: depth adapts to the particles, never to
+the box. Particles are re-ordered so that every node is a range [start, end) of consecutive
+indices, in depth-first order.
+
+Leaves are the groups of the pair loops: the particles of a leaf share one list of candidate
+ranges, the leaves whose box lies within support * max(lim_G, lim_N) of the group's box, where
+lim is a node's largest allowed h (the largest h of its particles, times a margin for growth
+during the h solve). Both sides of the max matter: a pair with r < support * max(h_i, h_j) is then
+in the lists of both, so the gather form sees every pair from each end. Adjacent leaves merge
+into one range (depth-first order visits them by increasing index).
+
+Everything here is compiled; the build is serial (a pass per level), the walk parallel over
+leaves and done twice (count, then fill) to write compact lists without per-thread buffers.
+"""
+from typing import NamedTuple
+
+import numpy as np
+from numba import prange
+
+from sphsim._jit import jit
+from sphsim.neighbours import Ranges
+from sphsim.neighbours.cell_list import CellListError
+
+# Particles per leaf: smaller leaves fit the candidate region closer to each particle's own
+# support but give more ranges and more walking per particle.
+LEAF_SIZE = 8
+
+
+class Tree(NamedTuple):
+    order: np.ndarray     # (N,) permutation into tree order
+    start: np.ndarray     # (n_nodes,) first particle of each node (tree order)
+    end: np.ndarray       # (n_nodes,) one past its last
+    child: np.ndarray     # (n_nodes,) first child (the second is child + 1), -1 for a leaf
+    lo: np.ndarray        # (n_nodes, 3) tight bounding box
+    hi: np.ndarray        # (n_nodes, 3)
+    hmax: np.ndarray      # (n_nodes,) largest h of the node's particles at build time
+    leaves: np.ndarray    # (n_leaves,) node index of each leaf, by increasing start
+    group_of: np.ndarray  # (N,) leaf number of each particle (tree order)
+    depth: int
+
+
+def build_tree(x, h, dim, leaf_size=LEAF_SIZE):
+    """The tree over positions x (3, N) with smoothing lengths h (N,)."""
+    n = x.shape[1]
+    if n and not np.isfinite(x[:dim]).all():
+        raise CellListError("non-finite particle position")
+    cap = 4 * (n // leaf_size) + 64
+    while True:
+        out = _build(x, h, dim, leaf_size, cap)
+        if out[0] >= 0:
+            break
+        cap *= 2   # more nodes than the estimate (very uneven splits): build again, larger
+    n_nodes, order, start, end, child, lo, hi, hmax, depth = out
+    leaves = _leaves_by_start(start, child, n_nodes)
+    group_of = _group_of(start, end, leaves, n)
+    return Tree(order=order, start=start[:n_nodes], end=end[:n_nodes], child=child[:n_nodes],
+                lo=lo[:n_nodes], hi=hi[:n_nodes], hmax=hmax[:n_nodes], leaves=leaves,
+                group_of=group_of, depth=int(depth))
+
+
+@jit
+def _build(x, h, dim, leaf_size, cap):
+    """Breadth-first build; returns n_nodes = -1 if `cap` nodes are not enough."""
+    n = x.shape[1]
+    idx = np.arange(n)
+    start = np.zeros(cap, dtype=np.int64)
+    end = np.zeros(cap, dtype=np.int64)
+    child = np.full(cap, -1, dtype=np.int64)
+    level = np.zeros(cap, dtype=np.int64)
+    lo = np.zeros((cap, 3))
+    hi = np.zeros((cap, 3))
+    hmax = np.zeros(cap)
+    end[0] = n
+    nodes, depth, k = 1, 0, 0
+    while k < nodes:
+        s, e = start[k], end[k]
+        _box(x, h, idx, s, e, dim, lo[k], hi[k], hmax, k)
+        axis, extent = 0, -1.0
+        for a in range(dim):
+            if hi[k, a] - lo[k, a] > extent:
+                axis, extent = a, hi[k, a] - lo[k, a]
+        if e - s > leaf_size and extent > 0.0:
+            m = _partition(x[axis], idx, s, e, 0.5 * (lo[k, axis] + hi[k, axis]))
+            if s < m < e:
+                if nodes + 2 > cap:
+                    return -1, idx, start, end, child, lo, hi, hmax, depth
+                child[k] = nodes
+                start[nodes], end[nodes], start[nodes + 1], end[nodes + 1] = s, m, m, e
+                level[nodes] = level[nodes + 1] = level[k] + 1
+                depth = max(depth, level[k] + 1)
+                nodes += 2
+        k += 1
+    return nodes, idx, start, end, child, lo, hi, hmax, depth
+
+
+@jit
+def _box(x, h, idx, s, e, dim, lo, hi, hmax, k):
+    for a in range(dim):
+        lo[a] = np.inf
+        hi[a] = -np.inf
+    top = 0.0
+    for p in range(s, e):
+        i = idx[p]
+        for a in range(dim):
+            lo[a] = min(lo[a], x[a, i])
+            hi[a] = max(hi[a], x[a, i])
+        top = max(top, h[i])
+    hmax[k] = top
+
+
+@jit
+def _partition(xa, idx, s, e, mid):
+    """Reorder idx[s:e] so that x < mid comes first; returns the first index with x >= mid."""
+    left, right = s, e - 1
+    while left <= right:
+        if xa[idx[left]] < mid:
+            left += 1
+        else:
+            idx[left], idx[right] = idx[right], idx[left]
+            right -= 1
+    return left
+
+
+@jit
+def _leaves_by_start(start, child, n_nodes):
+    count = 0
+    for k in range(n_nodes):
+        if child[k] < 0:
+            count += 1
+    leaves = np.empty(count, dtype=np.int64)
+    count = 0
+    for k in range(n_nodes):
+        if child[k] < 0:
+            leaves[count] = k
+            count += 1
+    keys = start[leaves]
+    return leaves[np.argsort(keys)]
+
+
+@jit
+def _group_of(start, end, leaves, n):
+    group = np.empty(n, dtype=np.int64)
+    for g in range(leaves.shape[0]):
+        for p in range(start[leaves[g]], end[leaves[g]]):
+            group[p] = g
+    return group
+
+
+@jit
+def node_limits(tree_child, tree_hmax, leaf_factor, leaves, h_cap):
+    """lim per node: a leaf's largest allowed h (hmax times its factor, at most h_cap), an inner
+    node's the largest of its subtree. Children follow their parents, so one backward pass."""
+    n_nodes = tree_child.shape[0]
+    lim = np.empty(n_nodes)
+    leaf_number = np.full(n_nodes, -1, dtype=np.int64)
+    for g in range(leaves.shape[0]):
+        leaf_number[leaves[g]] = g
+    for k in range(n_nodes - 1, -1, -1):
+        c = tree_child[k]
+        if c < 0:
+            lim[k] = min(tree_hmax[k] * leaf_factor[leaf_number[k]], h_cap)
+        else:
+            lim[k] = max(lim[c], lim[c + 1])
+    return lim
+
+
+def candidate_ranges(tree, lim, support, symmetric=True):
+    """Ranges for every leaf: the leaves within support * max(lim_G, lim_N) of it (or support *
+    lim_G alone when `symmetric` is False: the gather of a density sum needs only i's own h)."""
+    counts = _walk_count(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves,
+                         support, symmetric, tree.depth + 2)
+    first = np.zeros(tree.leaves.size + 1, dtype=np.int64)
+    np.cumsum(counts, out=first[1:])
+    ranges = np.empty((int(first[-1]), 2), dtype=np.int64)
+    _walk_fill(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves, support,
+               symmetric, tree.depth + 2, first, ranges)
+    return Ranges(group_of=tree.group_of, first=first, ranges=ranges)
+
+
+@jit
+def _near(lo, hi, g, k, reach):
+    """Whether the boxes of nodes g and k come closer than reach."""
+    d2 = 0.0
+    for a in range(3):
+        gap = max(lo[k, a] - hi[g, a], lo[g, a] - hi[k, a], 0.0)
+        d2 += gap * gap
+    return d2 < reach * reach
+
+
+@jit(parallel=True)
+def _walk_count(start, end, child, lo, hi, lim, leaves, support, symmetric, stack_size):
+    counts = np.zeros(leaves.shape[0], dtype=np.int64)
+    for g in prange(leaves.shape[0]):
+        counts[g] = _walk(start, end, child, lo, hi, lim, leaves[g], support, symmetric, stack_size,
+                          np.empty((0, 2), dtype=np.int64), 0, False)
+    return counts
+
+
+@jit(parallel=True)
+def _walk_fill(start, end, child, lo, hi, lim, leaves, support, symmetric, stack_size, first, ranges):
+    for g in prange(leaves.shape[0]):
+        _walk(start, end, child, lo, hi, lim, leaves[g], support, symmetric, stack_size, ranges,
+              first[g], True)
+
+
+@jit
+def _walk(start, end, child, lo, hi, lim, leaf, support, symmetric, stack_size, out, offset, fill):
+    """Depth-first, left child first: leaves come by increasing index, so touching ranges merge.
+    Counts the ranges, or (fill) writes them to out[offset:]."""
+    stack = np.empty(stack_size, dtype=np.int64)
+    stack[0] = 0
+    top = 1
+    n = 0
+    last_end = -1
+    own = lim[leaf]
+    while top > 0:
+        top -= 1
+        k = stack[top]
+        reach = support * (max(own, lim[k]) if symmetric else own)
+        if not _near(lo, hi, leaf, k, reach):
+            continue
+        c = child[k]
+        if c >= 0:
+            stack[top] = c + 1
+            stack[top + 1] = c
+            top += 2
+        elif start[k] == last_end:
+            last_end = end[k]
+            if fill:
+                out[offset + n - 1, 1] = last_end
+        else:
+            if fill:
+                out[offset + n, 0] = start[k]
+                out[offset + n, 1] = end[k]
+            n += 1
+            last_end = end[k]
+    return n

@@ -1,0 +1,182 @@
+"""Adaptive smoothing length: h_i = eta (m_i/rho_i)^(1/d) per particle, solved with rho_i.
+
+Springel & Hernquist (2002), Price (2012, sec. 2.4-2.5): per particle, Newton-Raphson on
+f(h) = rho(h) - m_i (eta/h)^d (`newton_update`, a plain jitted function with its own tests), each
+iteration one pass over the particle's candidates; the forces carry the grad-h factor Omega_i.
+
+Neighbours come from a kd-tree whose nodes carry their largest allowed h (sphsim/neighbours/
+tree.py), so a particle scans candidates for its own h, not for the scene's largest. Each
+evaluation starts from h predicted by the continuity equation, dh/dt = -(h/(d rho)) drho/dt
+(computed in the force pass), and solves only the particles that need it: a particle whose h
+wants more room than its group's candidates allow is solved again, alone, with room grown 1.25x.
+"""
+from math import inf
+from time import perf_counter
+
+import numpy as np
+
+from sphsim._jit import jit_term
+from sphsim.neighbours.tree import build_tree, candidate_ranges, node_limits
+from sphsim.particles import permute
+from sphsim.physics import variable_h
+
+# Candidates cover 1.05x each group's largest predicted h: room for h to settle within an
+# evaluation; a particle that needs more gets its group's room grown 1.25x and is solved again.
+SEARCH_MARGIN = 1.05
+GROWTH = 1.25
+
+OMEGA = " * S.omega[i]"
+
+# status codes of the solve, per particle
+CONVERGED, AT_LIMIT, NOT_CONVERGED, AT_H_MIN = 0, 1, 2, 3
+
+
+@jit_term
+def newton_update(h, lo, up, rho, drho_dh, rho_h, dim, tolerance, h_min, h_limit):
+    """One safeguarded Newton-Raphson step on f(h) = rho(h) - rho_h, rho_h = m (eta/h)^d.
+
+    f < 0 at small h (the self term alone is below the target) and > 0 at large h, so every
+    evaluation narrows the bracket [lo, up] around the root; a Newton step that leaves it bisects
+    instead (or, with the bracket still open above, takes the fixed-point step eta (m/rho)^(1/d)
+    within [h/2, 2h]). The bracket matters where a kernel's cut makes rho(h) jump (the truncated
+    Gaussian): Newton alone cycles there. Returns (next h, lo, up, status): status -1 to go on,
+    else CONVERGED (rho at this h stands), AT_LIMIT (wants h above h_limit) or AT_H_MIN."""
+    f = rho - rho_h
+    if f < 0.0:
+        lo = h
+    else:
+        up = h
+    df = drho_dh + dim * rho_h / h
+    h_new = h - f / df if df != 0.0 else -1.0
+    if not (lo < h_new < up):
+        if up < inf:
+            h_new = 0.5 * (lo + up) if lo > 0.0 else 0.5 * up
+        else:
+            h_new = min(max(h * (rho_h / rho) ** (1.0 / dim), 0.5 * h), 2.0 * h)
+    status = -1
+    if abs(h_new - h) <= tolerance * h or up - lo <= tolerance * h:
+        status = CONVERGED
+    elif h_new > h_limit and h >= h_limit:
+        status = AT_LIMIT
+    elif h_new < h_min and h <= h_min:
+        status = AT_H_MIN
+    return min(max(h_new, h_min), h_limit), lo, up, status
+
+
+def density_source(dim, traversal):
+    body = (f"q = sqrt(r2) * hinv\n"
+            f"if q < support:   # candidates cover the group's largest h: skip the rest early\n"
+            f"    w, g = kernel(q)\n"
+            f"    acc += m[j] * w\n"
+            f"    dacc += m[j] * ({dim}.0 * w + q * q * g)")
+    hd = " * ".join(["hinv"] * dim)
+    return f'''
+@jit(parallel=True)
+def density(S, group_of, first, ranges, todo, hlim, sigma, support, eta, tolerance, max_iterations,
+            h_min, omega_floor, status, iterations):
+    """h_i, rho_i = sum_j m_j W(|x_i - x_j|, h_i) and Omega_i for the particles in todo."""
+    x = S.x
+    m = S.m
+    rho = S.rho
+    hh = S.h
+    omega = S.omega
+    eta_d = {" * ".join(["eta"] * dim)}
+    for t in prange(todo.shape[0]):
+        i = todo[t]
+        h_limit = hlim[group_of[i]]
+{traversal.xi(8)}
+        hi = min(max(hh[i], h_min), h_limit)
+        lo = 0.0
+        up = inf
+        flag = {NOT_CONVERGED}
+        rho_i = 0.0
+        drho_dh = 0.0
+        it = 0
+        while it < max_iterations:
+            it += 1
+            hinv = 1.0 / hi
+            acc = 0.0
+            dacc = 0.0
+{traversal.pairs(body, 12)}
+            hd = {hd}
+            rho_i = sigma * hd * acc
+            drho_dh = -sigma * hd * hinv * dacc
+            h_next, lo, up, step = newton_update(hi, lo, up, rho_i, drho_dh, m[i] * eta_d * hd, {dim}.0,
+                                                 tolerance, h_min, h_limit)
+            if step >= 0:
+                flag = step
+                break
+            hi = h_next
+        rho[i] = rho_i
+        hh[i] = hi
+        om = 1.0 + hi * drho_dh / ({dim}.0 * rho_i)
+        omega[i] = om if om > omega_floor else omega_floor
+        status[i] = flag
+        iterations[i] += it
+'''
+
+
+def pair_source(dim):
+    """Both kernels of the pair, W(r, h_i) and W(r, h_j), for the pairs inside either support;
+    and drho_i/dt = (1/Omega_i) sum_j m_j v_ij . grad_i W(r_ij, h_i) for the next h prediction."""
+    hd = " * ".join(["hinv"] * dim)
+    hjd = " * ".join(["hjinv"] * dim)
+    dv = " + ".join(f"(vi{k} - v[{k}, j]) * dx{k}" for k in range(dim))
+    per_i = "\n".join([f"vi{k} = v[{k}, i]" for k in range(dim)] + [
+        "hi = hh[i]", "hinv = 1.0 / hi", f"wnorm = sigma * {hd}", "gnorm = wnorm * hinv * hinv",
+        "drho = 0.0"])
+    body = "\n".join([
+        "w, g = kernel(rij * hinv)", "w *= wnorm", "Fi = gnorm * g", "hjinv = 1.0 / hh[j]",
+        "wj, gj = kernel(rij * hjinv)", f"Fj = sigma * {hjd} * hjinv * hjinv * gj",
+        "h = 0.5 * (hi + hh[j])", f"drho += m[j] * Fi * ({dv})"])
+    return dict(args="sigma, support, dhdt", setup="hh = S.h\nv = S.v\nm = S.m\nrho = S.rho\nomega = S.omega",
+                per_i=per_i, guard="rij < support * max(hi, hh[j])", body=body, gradients="Fi, Fj",
+                finish=f"dhdt[i] = -hi * drho / ({dim}.0 * rho[i] * omega[i])",
+                no_pairs="dhdt[i] = 0.0")
+
+
+class Smoothing:
+    def __init__(self, scene, derived, kernel_module):
+        self.dim = scene.dim
+        self.support = kernel_module.SUPPORT
+        self.sigma = kernel_module.SIGMA[scene.dim - 1]
+        self.params = variable_h.params(scene, derived)
+        self.report = None
+        self.timings = dict(neighbours=0.0, density=0.0)
+        self.dhdt = None   # dh/dt of the last evaluation's state, in its order
+        self.iterations = dict(evaluations=0, particles=0, passes=0)   # totals, for benchmarks
+
+    def density(self, module, S, overwritten, dt=None):
+        p = self.params
+        t0 = perf_counter()
+        if dt is not None and self.dhdt is not None and self.dhdt.size == S.h.size:
+            S.h[:] = np.clip(S.h + dt * self.dhdt, p.h_min, p.h_max)
+        tree = build_tree(S.x, S.h, self.dim)
+        S = permute(S, tree.order, overwritten)
+        n = S.m.size
+        room = np.full(tree.leaves.size, SEARCH_MARGIN)
+        todo = np.arange(n)
+        status = np.zeros(n, dtype=np.int8)
+        iterations = np.zeros(n, dtype=np.int64)
+        t_density = 0.0
+        while True:
+            lim = node_limits(tree.child, tree.hmax, room, tree.leaves, p.h_max)
+            ranges = candidate_ranges(tree, lim, self.support)
+            hlim = lim[tree.leaves]
+            t1 = perf_counter()
+            module.density(S, *ranges, todo, hlim, self.sigma, self.support, p.eta, p.tolerance,
+                           p.max_iterations, p.h_min, variable_h.OMEGA_FLOOR, status, iterations)
+            t_density += perf_counter() - t1
+            todo = todo[(status[todo] == AT_LIMIT) & (hlim[ranges.group_of[todo]] < p.h_max)]
+            if not todo.size:
+                break
+            room[np.unique(ranges.group_of[todo])] *= GROWTH
+        self.timings["neighbours"] += perf_counter() - t0 - t_density
+        self.timings["density"] += t_density
+        self.iterations["evaluations"] += 1
+        self.iterations["particles"] += n
+        self.iterations["passes"] += int(iterations.sum())
+        self.report = variable_h.report(status, S.ids, p)
+        self.dhdt = np.zeros(n)
+        self.last_order = tree.order
+        return S, (*ranges, self.sigma, self.support, self.dhdt)
