@@ -1,4 +1,6 @@
 """Cell list against brute force: identical neighbour sets, cell edges, far-apart clusters."""
+import tracemalloc
+
 import numpy as np
 import pytest
 
@@ -48,9 +50,28 @@ def test_far_apart_clusters_do_not_allocate_the_box(dim):
     far = rng.random((dim, 50)) * 0.3 + 1e6
     single = np.full((dim, 1), -3e7)
     x = padded(np.concatenate([star, far, single], axis=1))
-    cells = assert_same_neighbours(x, dim, cut=0.05)
-    # Only occupied cells exist: never more cells than particles, whatever the spread.
-    assert cells.rows.shape[0] <= x.shape[1]
+    assert_same_neighbours(x, dim, cut=0.05)
+    # What building really allocates (every NumPy array, the dense grid's counters included)
+    # stays O(N): a grid over the 1e6-wide box would be 1e8 cells per axis.
+    tracemalloc.start()
+    try:
+        build_cells(x, dim, 0.05)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 400 * x.shape[1] * dim + 20_000
+
+
+def test_dense_grid_counters_are_bounded_by_the_particle_count():
+    # A uniform box takes the dense path: its counters (one per cell) are at most 4 per particle.
+    x = padded(np.random.default_rng(2).random((2, 5000)))
+    tracemalloc.start()
+    try:
+        build_cells(x, 2, 0.02)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < (4 * 5000 + 65) * 8 + 200 * 5000
 
 
 def test_dense_core_beside_a_star():

@@ -44,7 +44,9 @@ def build_cells(x, dim, cell_size):
     if n_grid <= _DENSE_CELLS_PER_PARTICLE * x.shape[1] + 64:
         extent += [1] * (3 - dim)
         keys = _keys(coords, extent)
-        order, cell_of, cell_coords, start = _dense_cells(keys, coords, np.array(extent, dtype=np.int64), dim)
+        # The grid's one counter per cell is allocated here, in NumPy, where it can be measured.
+        start = np.zeros(extent[0] * extent[1] * extent[2] + 1, dtype=np.int64)
+        order, cell_of, cell_coords = _dense_cells(keys, coords, start, dim)
         rows = _dense_rows(_row_keys(cell_coords, np.array(extent, dtype=np.int64), dim), start)
         return Cells(order=order, cell_of=cell_of, rows=rows)
     if n_grid >= _KEY_LIMIT:
@@ -113,11 +115,10 @@ def _keys(coords, extent):
 
 
 @jit
-def _dense_cells(keys, coords, extent, dim):
+def _dense_cells(keys, coords, start, dim):
     """Counting sort by key: (order, cell index of each sorted particle, occupied cells'
-    coordinates (3, n_cells), start offset of every key of the dense grid (n_keys + 1))."""
-    n, n_keys = keys.shape[0], extent[0] * extent[1] * extent[2]
-    start = np.zeros(n_keys + 1, dtype=np.int64)
+    coordinates (3, n_cells)); start (n_keys + 1 zeros) becomes each key's start offset."""
+    n, n_keys = keys.shape[0], start.shape[0] - 1
     for i in range(n):
         start[keys[i] + 1] += 1
     for k in range(n_keys):
@@ -136,7 +137,7 @@ def _dense_cells(keys, coords, extent, dim):
                 cell_coords[k, n_cells] = coords[k, order[s]]
             n_cells += 1
         cell_of[s] = n_cells - 1
-    return order, cell_of, cell_coords[:, :n_cells], start
+    return order, cell_of, cell_coords[:, :n_cells]
 
 
 @jit

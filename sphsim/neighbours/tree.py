@@ -169,60 +169,75 @@ def node_limits(tree_child, tree_hmax, leaf_factor, leaves, h_cap):
     return lim
 
 
-def candidate_ranges(tree, lim, support, symmetric=True):
+def candidate_ranges(tree, lim, support, symmetric=True, dim=3):
     """Ranges for every leaf: the leaves within support * max(lim_G, lim_N) of it (or support *
-    lim_G alone when `symmetric` is False: the gather of a density sum needs only i's own h)."""
-    counts = _walk_count(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves,
-                         support, symmetric, tree.depth + 2)
-    first = np.zeros(tree.leaves.size + 1, dtype=np.int64)
+    lim_G alone when `symmetric` is False: the gather of a density sum needs only i's own h).
+    One walk writes into a slab of `capacity` ranges per leaf; leaves that overflow it are walked
+    again into an exact-size slab (rare: the capacity follows the largest count seen)."""
+    global _capacity
+    n_leaves = tree.leaves.size
+    slab = np.empty((n_leaves, _capacity, 2), dtype=np.int64)
+    counts = _walk_all(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves, support,
+                       symmetric, tree.depth + 2, dim, slab)
+    widest = int(counts.max()) if n_leaves else 0
+    if widest > _capacity:
+        _capacity = widest + 8
+        slab = np.empty((n_leaves, _capacity, 2), dtype=np.int64)
+        counts = _walk_all(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves, support,
+                           symmetric, tree.depth + 2, dim, slab)
+    first = np.zeros(n_leaves + 1, dtype=np.int64)
     np.cumsum(counts, out=first[1:])
-    ranges = np.empty((int(first[-1]), 2), dtype=np.int64)
-    _walk_fill(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves, support,
-               symmetric, tree.depth + 2, first, ranges)
-    return Ranges(group_of=tree.group_of, first=first, ranges=ranges)
+    return Ranges(group_of=tree.group_of, first=first, ranges=_compact(slab, counts, first))
+
+
+_capacity = 16
 
 
 @jit
-def _near(lo, hi, g, k, reach):
+def _near(lo, hi, g, k, reach, dim):
     """Whether the boxes of nodes g and k come closer than reach."""
     d2 = 0.0
-    for a in range(3):
+    for a in range(dim):
         gap = max(lo[k, a] - hi[g, a], lo[g, a] - hi[k, a], 0.0)
         d2 += gap * gap
     return d2 < reach * reach
 
 
 @jit(parallel=True)
-def _walk_count(start, end, child, lo, hi, lim, leaves, support, symmetric, stack_size):
+def _walk_all(start, end, child, lo, hi, lim, leaves, support, symmetric, stack_size, dim, slab):
     counts = np.zeros(leaves.shape[0], dtype=np.int64)
     for g in prange(leaves.shape[0]):
-        counts[g] = _walk(start, end, child, lo, hi, lim, leaves[g], support, symmetric, stack_size,
-                          np.empty((0, 2), dtype=np.int64), 0, False)
+        counts[g] = _walk(start, end, child, lo, hi, lim, leaves[g], support, symmetric, stack_size, dim,
+                          slab[g])
     return counts
 
 
 @jit(parallel=True)
-def _walk_fill(start, end, child, lo, hi, lim, leaves, support, symmetric, stack_size, first, ranges):
-    for g in prange(leaves.shape[0]):
-        _walk(start, end, child, lo, hi, lim, leaves[g], support, symmetric, stack_size, ranges,
-              first[g], True)
+def _compact(slab, counts, first):
+    ranges = np.empty((first[-1], 2), dtype=np.int64)
+    for g in prange(counts.shape[0]):
+        for r in range(counts[g]):
+            ranges[first[g] + r, 0] = slab[g, r, 0]
+            ranges[first[g] + r, 1] = slab[g, r, 1]
+    return ranges
 
 
 @jit
-def _walk(start, end, child, lo, hi, lim, leaf, support, symmetric, stack_size, out, offset, fill):
+def _walk(start, end, child, lo, hi, lim, leaf, support, symmetric, stack_size, dim, out):
     """Depth-first, left child first: leaves come by increasing index, so touching ranges merge.
-    Counts the ranges, or (fill) writes them to out[offset:]."""
+    Writes the ranges into out while they fit; returns how many there are."""
     stack = np.empty(stack_size, dtype=np.int64)
     stack[0] = 0
     top = 1
     n = 0
     last_end = -1
     own = lim[leaf]
+    capacity = out.shape[0]
     while top > 0:
         top -= 1
         k = stack[top]
         reach = support * (max(own, lim[k]) if symmetric else own)
-        if not _near(lo, hi, leaf, k, reach):
+        if not _near(lo, hi, leaf, k, reach, dim):
             continue
         c = child[k]
         if c >= 0:
@@ -231,12 +246,12 @@ def _walk(start, end, child, lo, hi, lim, leaf, support, symmetric, stack_size, 
             top += 2
         elif start[k] == last_end:
             last_end = end[k]
-            if fill:
-                out[offset + n - 1, 1] = last_end
+            if n <= capacity:
+                out[n - 1, 1] = last_end
         else:
-            if fill:
-                out[offset + n, 0] = start[k]
-                out[offset + n, 1] = end[k]
+            if n < capacity:
+                out[n, 0] = start[k]
+                out[n, 1] = end[k]
             n += 1
             last_end = end[k]
     return n

@@ -161,7 +161,7 @@ class Smoothing:
         t_density = 0.0
         while True:
             lim = node_limits(tree.child, tree.hmax, room, tree.leaves, p.h_max)
-            ranges = candidate_ranges(tree, lim, self.support)
+            ranges = candidate_ranges(tree, lim, self.support, dim=self.dim)
             hlim = lim[tree.leaves]
             t1 = perf_counter()
             module.density(S, *ranges, todo, hlim, self.sigma, self.support, p.eta, p.tolerance,

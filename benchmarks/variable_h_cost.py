@@ -1,0 +1,134 @@
+"""What variable h costs against fixed h at equal mean neighbour count, and on a dense clump.
+
+Cases (one JSON line each, then a table):
+  star   a settled 2D toy star (relaxed with variable h), cubic spline, pressure + toy gravity +
+         damping, fixed dt 0.005: variable h against fixed h whose kernel.h gives the same mean
+         neighbour count (pairs inside the support, self excluded), from the same positions.
+  cloud  the collapse scene's random cloud (2D, N = 2e4 by default), all effects: the same pair.
+  clump  1e4 particles inside 1e-3 R beside nothing else, variable h, against a uniform star of
+         the same N with variable h.
+Mean Newton-Raphson passes per particle and evaluation come from the adaptive scheme's counters.
+
+    python benchmarks/variable_h_cost.py --case star --threads 1
+    python benchmarks/variable_h_cost.py --case cloud --threads 2
+"""
+import argparse
+import json
+import time
+
+import numba
+import numpy as np
+from scipy.spatial import cKDTree
+
+from sphsim import kernels
+from sphsim.config import scene_from_dict
+from sphsim.particles import new_particles
+from sphsim.simulation import Simulation
+
+
+def neighbour_count(S, dim, support):
+    """Mean number of j != i with r_ij < support * h_i."""
+    x = S.x[:dim].T
+    tree = cKDTree(x)
+    counts = [len(tree.query_ball_point(x[i], support * S.h[i])) - 1 for i in range(x.shape[0])]
+    return float(np.mean(counts))
+
+
+def matched_h(S, dim, support, target):
+    """The one h whose mean neighbour count on these positions is `target` (bisection)."""
+    x = S.x[:dim].T
+    tree = cKDTree(x)
+    lo, hi = 0.2 * np.median(S.h), 5.0 * np.median(S.h)
+    for _ in range(30):
+        h = 0.5 * (lo + hi)
+        mean = 2.0 * len(tree.query_pairs(support * h)) / x.shape[0]
+        lo, hi = (h, hi) if mean < target else (lo, h)
+    return 0.5 * (lo + hi)
+
+
+def time_steps(sim, steps):
+    sim.advance()
+    started = time.process_time()
+    wall = time.perf_counter()
+    for _ in range(steps):
+        sim.advance()
+    return (time.perf_counter() - wall) / steps, (time.process_time() - started) / steps
+
+
+def restart(sections, S):
+    sim = Simulation(scene_from_dict(sections))
+    sim.state = sim.forces(new_particles(S.x.copy(), S.v.copy(), S.m.copy(), S.h.copy(), u=S.u.copy()))
+    return sim
+
+
+def compare(label, base, S, steps, kernel):
+    """Variable h against fixed h at the variable-h run's mean neighbour count, from state S."""
+    support = kernels.kernel_module(kernel).SUPPORT
+    dim = base["dim"]
+    variable = restart({**base, "effects": base["effects"] + ["variable_h"]}, S)
+    ngb = neighbour_count(variable.state, dim, support)
+    h = matched_h(variable.state, dim, support, ngb)
+    fixed = restart({**base, "kernel": {**base["kernel"], "h": h}}, S)
+    rows = []
+    for name, sim in (("fixed", fixed), ("variable", variable), ("fixed", fixed), ("variable", variable)):
+        counters = getattr(sim.forces.smoothing, "iterations", None)
+        before = dict(counters) if counters else None
+        wall, cpu = time_steps(sim, steps)
+        passes = None
+        if counters:
+            passes = (counters["passes"] - before["passes"]) / (counters["particles"] - before["particles"])
+        rows.append(dict(case=label, smoothing=name, n=S.m.size, dim=dim, threads=numba.get_num_threads(),
+                         mean_neighbours=ngb if name == "variable" else neighbour_count(sim.state, dim, support),
+                         wall_per_step_s=wall, cpu_per_step_s=cpu, passes_per_particle=passes))
+        print(json.dumps(rows[-1]), flush=True)
+    best = {name: min(r["wall_per_step_s"] for r in rows if r["smoothing"] == name) for name in ("fixed", "variable")}
+    print(f"{label}: variable / fixed h per step = {best['variable'] / best['fixed']:.2f} "
+          f"(best of two interleaved runs each)", flush=True)
+
+
+def star(steps, n=1600):
+    base = dict(dim=2, effects=["damping", "pressure", "toy_gravity"], particles={"n": n},
+                kernel={"kind": "cubic_spline"}, time={"dt": 0.005, "t_end": 1e9})
+    relax = Simulation(scene_from_dict({**base, "effects": base["effects"] + ["variable_h"],
+                                        "time": {"dt": "auto", "t_end": 8.0}, "output": {"every": 8.0}}))
+    while not relax.finished:
+        relax.advance()
+    compare("settled 2D star", base, relax.state, steps, "cubic_spline")
+
+
+def cloud(steps, n=20_000):
+    dt = 0.04 * (100 / n) ** 0.5
+    base = dict(dim=2, effects=["damping", "energy", "pressure", "toy_gravity", "viscosity"],
+                eos={"kind": "ideal_gas"}, particles={"n": n}, kernel={"kind": "truncated_gaussian"},
+                time={"dt": dt, "t_end": 1e9})
+    sim = Simulation(scene_from_dict(base))
+    compare("random cloud", base, sim.state, steps, "truncated_gaussian")
+
+
+def clump(steps, n=10_000):
+    base = dict(dim=2, effects=["damping", "pressure", "toy_gravity", "variable_h"], particles={"n": n},
+                kernel={"kind": "cubic_spline"}, time={"dt": "auto", "t_end": 1e9},
+                variable_h={"h_min": 1e-9})
+    uniform = Simulation(scene_from_dict(base))
+    S = uniform.state
+    dense = restart(base, new_particles(S.x * 1e-3, S.v, S.m, S.h * 1e-3))
+    for name, sim in (("uniform star", uniform), ("clump 1e-3 R", dense)) * 2:
+        wall, cpu = time_steps(sim, steps)
+        print(json.dumps(dict(case=name, n=n, dim=2, threads=numba.get_num_threads(), wall_per_step_s=wall,
+                              cpu_per_step_s=cpu, h_median=float(np.median(sim.state.h)))), flush=True)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--case", choices=["star", "cloud", "clump"], default="star")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--steps", type=int, default=100)
+    parser.add_argument("--n", type=int)
+    args = parser.parse_args()
+    numba.set_num_threads(args.threads)
+    case = dict(star=star, cloud=cloud, clump=clump)[args.case]
+    case(args.steps, **({"n": args.n} if args.n else {}))
+
+
+if __name__ == "__main__":
+    main()
