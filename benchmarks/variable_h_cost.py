@@ -4,7 +4,7 @@ Cases (one JSON line each, then a table):
   star   a settled 2D toy star (relaxed with variable h), cubic spline, pressure + toy gravity +
          damping, fixed dt 0.005: variable h against fixed h whose kernel.h gives the same mean
          neighbour count (pairs inside the support, self excluded), from the same positions.
-  cloud  the collapse scene's random cloud (2D, N = 2e4 by default), all effects: the same pair.
+  cloud  the collapse scene's random cloud (2D, N = 2e4 by default), all effects, dt: auto: the same pair.
   clump  1e4 particles inside 1e-3 R beside nothing else, variable h, against a uniform star of
          the same N with variable h.
 Mean Newton-Raphson passes per particle and evaluation come from the adaptive scheme's counters.
@@ -69,8 +69,11 @@ def compare(label, base, S, steps, kernel):
     ngb = neighbour_count(variable.state, dim, support)
     h = matched_h(variable.state, dim, support, ngb)
     fixed = restart({**base, "kernel": {**base["kernel"], "h": h}}, S)
+    unpredicted = restart({**base, "effects": base["effects"] + ["variable_h"]}, S)
+    unpredicted.forces.smoothing.predict = False
     rows = []
-    for name, sim in (("fixed", fixed), ("variable", variable), ("fixed", fixed), ("variable", variable)):
+    runs = (("fixed", fixed), ("variable", variable), ("variable, h not predicted", unpredicted)) * 2
+    for name, sim in runs:
         counters = getattr(sim.forces.smoothing, "iterations", None)
         before = dict(counters) if counters else None
         wall, cpu = time_steps(sim, steps)
@@ -78,12 +81,14 @@ def compare(label, base, S, steps, kernel):
         if counters:
             passes = (counters["passes"] - before["passes"]) / (counters["particles"] - before["particles"])
         rows.append(dict(case=label, smoothing=name, n=S.m.size, dim=dim, threads=numba.get_num_threads(),
-                         mean_neighbours=ngb if name == "variable" else neighbour_count(sim.state, dim, support),
+                         mean_neighbours=neighbour_count(sim.state, dim, support),
                          wall_per_step_s=wall, cpu_per_step_s=cpu, passes_per_particle=passes))
         print(json.dumps(rows[-1]), flush=True)
-    best = {name: min(r["wall_per_step_s"] for r in rows if r["smoothing"] == name) for name in ("fixed", "variable")}
-    print(f"{label}: variable / fixed h per step = {best['variable'] / best['fixed']:.2f} "
-          f"(best of two interleaved runs each)", flush=True)
+    for key in ("wall_per_step_s", "cpu_per_step_s"):
+        best = {name: min(r[key] for r in rows if r["smoothing"] == name) for name, _ in runs}
+        print(f"{label}: variable / fixed h, {key[:3]} time per step = {best['variable'] / best['fixed']:.2f} "
+              f"(h not predicted: {best['variable, h not predicted'] / best['fixed']:.2f}; best of two "
+              f"interleaved runs each)", flush=True)
 
 
 def star(steps, n=1600):
@@ -97,7 +102,9 @@ def star(steps, n=1600):
 
 
 def cloud(steps, n=20_000):
-    dt = 0.04 * (100 / n) ** 0.5
+    # dt: auto. With effects_cost.py's fixed dt (0.04 sqrt(100/N)) this cloud blows apart within
+    # ten steps under variable h (before and after the tree: every h at h_max by step 7).
+    dt = "auto"
     base = dict(dim=2, effects=["damping", "energy", "pressure", "toy_gravity", "viscosity"],
                 eos={"kind": "ideal_gas"}, particles={"n": n}, kernel={"kind": "truncated_gaussian"},
                 time={"dt": dt, "t_end": 1e9})

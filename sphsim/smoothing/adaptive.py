@@ -145,11 +145,12 @@ class Smoothing:
         self.timings = dict(neighbours=0.0, density=0.0)
         self.dhdt = None   # dh/dt of the last evaluation's state, in its order
         self.iterations = dict(evaluations=0, particles=0, passes=0)   # totals, for benchmarks
+        self.predict = True   # start from the continuity equation's h (False: from the last h)
 
     def density(self, module, S, overwritten, dt=None):
         p = self.params
         t0 = perf_counter()
-        if dt is not None and self.dhdt is not None and self.dhdt.size == S.h.size:
+        if self.predict and dt is not None and self.dhdt is not None and self.dhdt.size == S.h.size:
             S.h[:] = np.clip(S.h + dt * self.dhdt, p.h_min, p.h_max)
         tree = build_tree(S.x, S.h, self.dim)
         S = permute(S, tree.order, overwritten)
