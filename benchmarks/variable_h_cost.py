@@ -5,8 +5,8 @@ Cases (one JSON line each, then a table):
          damping, fixed dt 0.005: variable h against fixed h whose kernel.h gives the same mean
          neighbour count (pairs inside the support, self excluded), from the same positions.
   cloud  the collapse scene's random cloud (2D, N = 2e4 by default), all effects, dt: auto: the same pair.
-  clump  1e4 particles inside 1e-3 R beside nothing else, variable h, against a uniform star of
-         the same N with variable h.
+  clump  1e4 particles inside 1e-3 R beside a 300-particle star, variable h, against a uniform
+         star of the same N with variable h (dt: auto).
 Mean Newton-Raphson passes per particle and evaluation come from the adaptive scheme's counters.
 
     python benchmarks/variable_h_cost.py --case star --threads 1
@@ -113,16 +113,23 @@ def cloud(steps, n=20_000):
 
 
 def clump(steps, n=10_000):
-    base = dict(dim=2, effects=["damping", "pressure", "toy_gravity", "variable_h"], particles={"n": n},
+    """n particles inside 1e-3 R at 2 R from a 300-particle star (tests/test_hard_cases' scene)
+    against a uniform star of n + 300, both with variable h and dt: auto."""
+    base = dict(dim=2, effects=["damping", "pressure", "toy_gravity", "variable_h"], particles={"n": n + 300},
                 kernel={"kind": "cubic_spline"}, time={"dt": "auto", "t_end": 1e9},
                 variable_h={"h_min": 1e-9})
     uniform = Simulation(scene_from_dict(base))
-    S = uniform.state
-    dense = restart(base, new_particles(S.x * 1e-3, S.v, S.m, S.h * 1e-3))
-    for name, sim in (("uniform star", uniform), ("clump 1e-3 R", dense)) * 2:
+    star = Simulation(scene_from_dict({**base, "particles": {"n": 300}})).state
+    core = Simulation(scene_from_dict({**base, "particles": {"n": n}})).state
+    x = np.concatenate([star.x, 1e-3 * core.x + np.array([[1.5], [0.0], [0.0]])], axis=1)
+    h = np.concatenate([star.h, 1e-3 * core.h])
+    m = np.concatenate([star.m, core.m])
+    dense = restart(base, new_particles(x, np.zeros_like(x), m, h))
+    for name, sim in (("uniform star", uniform), ("star + clump 1e-3 R", dense)) * 2:
         wall, cpu = time_steps(sim, steps)
-        print(json.dumps(dict(case=name, n=n, dim=2, threads=numba.get_num_threads(), wall_per_step_s=wall,
-                              cpu_per_step_s=cpu, h_median=float(np.median(sim.state.h)))), flush=True)
+        print(json.dumps(dict(case=name, n=n + 300, dim=2, threads=numba.get_num_threads(), wall_per_step_s=wall,
+                              cpu_per_step_s=cpu, h_min=float(sim.state.h.min()),
+                              h_max=float(sim.state.h.max()))), flush=True)
 
 
 def main():
