@@ -128,7 +128,7 @@ def _accelerations_source(dim, terms, eos_name, pieces):
     if pair_calls:
         body = pieces["body"] + "\n" + "\n".join(pair_calls)
         if pieces["guard"]:   # outside both supports: nothing to add
-            body = f"rij = sqrt(r2)\nif {pieces['guard']}:\n" + _indent(body, 4)
+            body = f"if {pieces['guard']}:\n" + _indent("rij = sqrt(r2)\n" + body, 4)
         traversal = Traversal(dim)
         pair_block = "\n".join(filter(None, [traversal.xi(8), _indent(pieces["per_i"], 8),
                                               traversal.pairs(body, 8)])) + "\n"

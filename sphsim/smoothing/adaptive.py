@@ -64,8 +64,10 @@ def newton_update(h, lo, up, rho, drho_dh, rho_h, dim, tolerance, h_min, h_limit
 
 
 def density_source(dim, traversal):
-    body = (f"q = sqrt(r2) * hinv\n"
-            f"if q < support:   # candidates cover the group's largest h: skip the rest early\n"
+    # Most candidates lie outside the support (the group's candidates cover its largest h, with
+    # room to grow): they are dropped on r^2 alone, before any square root or kernel.
+    body = (f"if r2 < reach2:\n"
+            f"    q = sqrt(r2) * hinv\n"
             f"    w, g = kernel(q)\n"
             f"    acc += m[j] * w\n"
             f"    dacc += m[j] * ({dim}.0 * w + q * q * g)")
@@ -95,6 +97,7 @@ def density(S, group_of, first, ranges, todo, hlim, sigma, support, eta, toleran
         while it < max_iterations:
             it += 1
             hinv = 1.0 / hi
+            reach2 = (support * hi) * (support * hi)
             acc = 0.0
             dacc = 0.0
 {traversal.pairs(body, 12)}
@@ -123,14 +126,14 @@ def pair_source(dim):
     hjd = " * ".join(["hjinv"] * dim)
     dv = " + ".join(f"(vi{k} - v[{k}, j]) * dx{k}" for k in range(dim))
     per_i = "\n".join([f"vi{k} = v[{k}, i]" for k in range(dim)] + [
-        "hi = hh[i]", "hinv = 1.0 / hi", f"wnorm = sigma * {hd}", "gnorm = wnorm * hinv * hinv",
+        "hi = hh[i]", "hi2 = hi * hi", "hinv = 1.0 / hi", f"wnorm = sigma * {hd}", "gnorm = wnorm * hinv * hinv",
         "drho = 0.0"])
     body = "\n".join([
         "w, g = kernel(rij * hinv)", "w *= wnorm", "Fi = gnorm * g", "hjinv = 1.0 / hh[j]",
         "wj, gj = kernel(rij * hjinv)", f"Fj = sigma * {hjd} * hjinv * hjinv * gj",
         "h = 0.5 * (hi + hh[j])", f"drho += m[j] * Fi * ({dv})"])
-    return dict(args="sigma, support, dhdt", setup="hh = S.h\nv = S.v\nm = S.m\nrho = S.rho\nomega = S.omega",
-                per_i=per_i, guard="rij < support * max(hi, hh[j])", body=body, gradients="Fi, Fj",
+    return dict(args="sigma, support, dhdt", setup="hh = S.h\nv = S.v\nm = S.m\nrho = S.rho\nomega = S.omega\nsupport2 = support * support",
+                per_i=per_i, guard="r2 < support2 * max(hi2, hh[j] * hh[j])", body=body, gradients="Fi, Fj",
                 finish=f"dhdt[i] = -hi * drho / ({dim}.0 * rho[i] * omega[i])",
                 no_pairs="dhdt[i] = 0.0")
 
