@@ -57,13 +57,14 @@ def run_sphsim(dim, n, neighbours, steps, threads, effects):
     forces = Forces(scene, derive(scene))
     S = forces(new_particles(x, np.zeros((3, n)), np.full(n, 1.0 / n), h))   # compile + warm up
     forces.timings = dict.fromkeys(forces.timings, 0.0)
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     for _ in range(steps):
         S = forces(S)
     per_step = (time.perf_counter() - started) / steps
+    cpu_per_step = (time.process_time() - cpu) / steps
     ngb = mean_neighbours(forces.last_cells, S.x, dim, forces.cut)
     return dict(code="sphsim", dim=dim, n=n, threads=threads, effects=effects, steps=steps,
-                time_per_step_s=per_step, particle_updates_per_s=n / per_step,
+                time_per_step_s=per_step, cpu_per_step_s=cpu_per_step, particle_updates_per_s=n / per_step,
                 # density and force loops each visit every neighbour and the particle itself
                 pair_interactions_per_s=2 * n * (ngb + 1) / per_step,
                 mean_neighbours=ngb,
@@ -71,15 +72,28 @@ def run_sphsim(dim, n, neighbours, steps, threads, effects):
                 peak_rss_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
 
 
-def run_c(dim, n, neighbours, steps, threads):
+def _children_cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def run_c(source, dim, n, neighbours, steps, threads):
+    """The C reference's time per step; its CPU time per step from a run of `steps` less one of
+    a single step (which takes out the set-up), for comparisons on a shared machine."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads))
     with tempfile.TemporaryDirectory() as tmp:
         binary = Path(tmp) / "sph_ref"
-        subprocess.run(["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp", str(C_SOURCE),
+        subprocess.run(["gcc", "-O3", "-march=native", "-ffast-math", "-fopenmp", str(source),
                         "-o", str(binary), "-lm"], check=True)
-        out = subprocess.run([str(binary), str(dim), str(n), str(neighbours), str(steps)], check=True,
-                             capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
+        cpu = []
+        for count in (1, steps + 1):
+            before = _children_cpu()
+            out = subprocess.run([str(binary), str(dim), str(n), str(neighbours), str(count)], check=True,
+                                 capture_output=True, text=True, env=env)
+            cpu.append(_children_cpu() - before)
     fields = {k: v.rstrip("s") for k, v in (item.split("=") for item in out.stdout.split()[1:])}
     return dict(code="c_reference", dim=dim, n=n, threads=threads, time_per_step_s=float(fields["per_step"]),
+                cpu_per_step_s=(cpu[1] - cpu[0]) / steps,
                 particle_updates_per_s=1e6 * float(fields["Mupd/s"]), mean_neighbours=float(fields["ngb"]),
                 split_s={"density": float(fields["dens"]), "force": float(fields["force"])})
 
@@ -92,16 +106,20 @@ def main():
     parser.add_argument("--steps", type=int, default=10)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--effects", default="pressure")
-    parser.add_argument("--compare-c", action="store_true")
+    parser.add_argument("--compare-c", nargs="?", const=str(C_SOURCE), default=None, metavar="SOURCE",
+                        help=f"also build and run the C reference (default {C_SOURCE})")
+    parser.add_argument("--repeat", type=int, default=1, help="alternate sphsim and C this many times")
     args = parser.parse_args()
-    ours = run_sphsim(args.dim, args.n, args.neighbours, args.steps, args.threads, args.effects.split(","))
-    print(json.dumps(ours), flush=True)
-    if args.compare_c:
-        if not C_SOURCE.is_file():
-            sys.exit(f"--compare-c: {C_SOURCE} not found")
-        ref = run_c(args.dim, args.n, args.neighbours, args.steps, args.threads)
-        ref["ratio_sphsim_over_c"] = ours["time_per_step_s"] / ref["time_per_step_s"]
-        print(json.dumps(ref), flush=True)
+    if args.compare_c and not Path(args.compare_c).is_file():
+        sys.exit(f"--compare-c: {args.compare_c} not found")
+    for _ in range(args.repeat):
+        ours = run_sphsim(args.dim, args.n, args.neighbours, args.steps, args.threads, args.effects.split(","))
+        print(json.dumps(ours), flush=True)
+        if args.compare_c:
+            ref = run_c(args.compare_c, args.dim, args.n, args.neighbours, args.steps, args.threads)
+            ref["ratio_sphsim_over_c"] = ours["time_per_step_s"] / ref["time_per_step_s"]
+            ref["cpu_ratio_sphsim_over_c"] = ours["cpu_per_step_s"] / ref["cpu_per_step_s"]
+            print(json.dumps(ref), flush=True)
 
 
 if __name__ == "__main__":

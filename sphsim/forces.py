@@ -2,7 +2,6 @@
 from time import perf_counter
 
 from sphsim import kernels, physics
-from sphsim.particles import gather
 from sphsim.scheme import load_scheme_module, term_effects
 from sphsim.smoothing import scheme_module
 
@@ -12,7 +11,9 @@ class Forces:
     (and, with adaptive smoothing, h and Omega) filled in.
 
     `follow` names arrays the caller keeps beside the state (the integrator's half-step
-    velocities): they are re-ordered in place with it, so no caller ever sees the order."""
+    velocities): they are re-ordered in place with it, so no caller ever sees the order.
+    A state this returned becomes, once handed back, the buffer of a later result (see
+    smoothing.Reorder): copy an evaluated state to keep it past the next evaluation."""
 
     def __init__(self, scene, derived):
         kmod = kernels.kernel_module(scene.kernel.kind)
@@ -48,7 +49,7 @@ class Forces:
         self.module.accelerations(S, *geometry, *self.params)
         self.timings["force"] += perf_counter() - t0
         for arr in follow:
-            arr[...] = gather(arr, self.smoothing.last_order)
+            self.smoothing.reorder.follow(arr, self.smoothing.last_order)
         return S
 
     @property

@@ -121,14 +121,15 @@ def test_a_particle_far_from_the_rest_is_capped_at_h_max_and_reported(tmp_path):
                            output={"every": 0.2}))
     S = sim.state
     S.x[:, 0] = [50.0, 0.0, 0.0]   # one particle 50 star radii away
-    sim.state = sim.forces(S)
+    far_id = S.ids[0]
+    sim.state = sim.forces(S)   # S is now the evaluation's to reuse
     h_max = sim.forces.h_params.h_max
     warnings = []
     sim.run(tmp_path, warn=warnings.append)
-    far = sim.state.ids == S.ids[0]
+    far = sim.state.ids == far_id
     assert sim.state.h[far][0] == h_max
     assert np.isfinite(sim.state.a).all() and np.isfinite(sim.state.rho).all()
-    assert len(warnings) == 1 and "variable_h.h_max" in warnings[0] and f"ID {S.ids[0]}" in warnings[0]
+    assert len(warnings) == 1 and "variable_h.h_max" in warnings[0] and f"ID {far_id}" in warnings[0]
     assert sim.state.h[~far].max() < 0.5 * h_max   # the star kept its own smoothing lengths
 
 

@@ -14,6 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from numba import prange
+
 from sphsim._jit import jit
 from sphsim.neighbours import Ranges
 
@@ -38,17 +40,21 @@ _DENSE_CELLS_PER_PARTICLE = 4
 
 def build_cells(x, dim, cell_size):
     """Bin positions x (3, N) into cells of side `cell_size`; see the module docstring."""
-    coords = _cell_coords(x[:dim], cell_size)
-    extent = [int(c.max()) + 1 for c in coords]
+    lo, hi = _checked_bounds(x[:dim], cell_size)
+    inv_size = 1.0 / cell_size
+    # floor is monotone, so the largest coordinate is the highest particle's: no pass for it.
+    extent = [int(np.floor((hi[k] - lo[k]) * inv_size)) + 1 for k in range(dim)]
     n_grid = float(np.prod([float(e) for e in extent]))
     if n_grid <= _DENSE_CELLS_PER_PARTICLE * x.shape[1] + 64:
         extent += [1] * (3 - dim)
-        keys = _keys(coords, extent)
+        shape = np.array(extent, dtype=np.int64)
+        keys = _dense_keys(x, lo, inv_size, shape, dim)
         # The grid's one counter per cell is allocated here, in NumPy, where it can be measured.
         start = np.zeros(extent[0] * extent[1] * extent[2] + 1, dtype=np.int64)
-        order, cell_of, cell_coords = _dense_cells(keys, coords, start, dim)
-        rows = _dense_rows(_row_keys(cell_coords, np.array(extent, dtype=np.int64), dim), start)
+        order, cell_of, cell_coords = _dense_cells(keys, shape, start, dim)
+        rows = _dense_rows(_row_keys(cell_coords, shape, dim), start)
         return Cells(order=order, cell_of=cell_of, rows=rows)
+    coords = _floor_coords(x[:dim], lo, inv_size)
     if n_grid >= _KEY_LIMIT:
         coords = np.array([_compress(c) for c in coords])
         extent = [int(c.max()) + 1 for c in coords]
@@ -70,25 +76,40 @@ def build_cells(x, dim, cell_size):
     return Cells(order=order, cell_of=cell_of.astype(np.int64), rows=rows)
 
 
-def _cell_coords(x, cell_size):
+def _checked_bounds(x, cell_size):
     lo, hi = _bounds(x)
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
         raise CellListError("non-finite particle position")
     spread = float(np.max(hi - lo)) / cell_size if x.size else 0.0
     if spread >= _COORD_LIMIT:
         raise CellListError(f"particles spread over {spread:.3g} cell sizes: too far apart to bin")
-    return _floor_coords(x, lo, 1.0 / cell_size)
+    return lo, hi
 
 
 @jit
 def _bounds(x):
-    """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max)."""
+    """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max; serial:
+    numba's parallel min reduction drops NaN)."""
     lo = np.empty(x.shape[0])
     hi = np.empty(x.shape[0])
     for k in range(x.shape[0]):
         lo[k] = np.min(x[k])
         hi[k] = np.max(x[k])
     return lo, hi
+
+
+@jit(parallel=True)
+def _dense_keys(x, lo, inv_size, extent, dim):
+    """Cell key of every particle, x fastest: coordinates and key in one pass."""
+    n = x.shape[1]
+    keys = np.empty(n, dtype=np.int64)
+    for i in prange(n):
+        key = 0
+        for k in range(dim - 1, -1, -1):
+            c = int(np.floor((x[k, i] - lo[k]) * inv_size))
+            key = key * extent[k] + c
+        keys[i] = key
+    return keys
 
 
 @jit
@@ -115,7 +136,7 @@ def _keys(coords, extent):
 
 
 @jit
-def _dense_cells(keys, coords, start, dim):
+def _dense_cells(keys, extent, start, dim):
     """Counting sort by key: (order, cell index of each sorted particle, occupied cells'
     coordinates (3, n_cells)); start (n_keys + 1 zeros) becomes each key's start offset."""
     n, n_keys = keys.shape[0], start.shape[0] - 1
@@ -128,16 +149,25 @@ def _dense_cells(keys, coords, start, dim):
     for i in range(n):
         order[fill[keys[i]]] = i
         fill[keys[i]] += 1
-    cell_of = np.empty(n, dtype=np.int64)
-    cell_coords = np.zeros((3, n), dtype=np.int64)
     n_cells = 0
-    for s in range(n):
-        if s == 0 or keys[order[s]] != keys[order[s - 1]]:
-            for k in range(dim):
-                cell_coords[k, n_cells] = coords[k, order[s]]
+    for k in range(n_keys):
+        if start[k + 1] > start[k]:
             n_cells += 1
-        cell_of[s] = n_cells - 1
-    return order, cell_of, cell_coords[:, :n_cells]
+    cell_coords = np.zeros((3, n_cells), dtype=np.int64)
+    cell_of = np.empty(n, dtype=np.int64)
+    c = 0
+    nx, ny = extent[0], extent[1]
+    for k in range(n_keys):
+        if start[k + 1] > start[k]:
+            cell_coords[0, c] = k % nx
+            if dim > 1:
+                cell_coords[1, c] = (k // nx) % ny
+            if dim > 2:
+                cell_coords[2, c] = k // (nx * ny)
+            for s in range(start[k], start[k + 1]):
+                cell_of[s] = c
+            c += 1
+    return order, cell_of, cell_coords
 
 
 @jit

@@ -17,7 +17,7 @@ import numpy as np
 
 from sphsim._jit import jit_term
 from sphsim.neighbours.tree import build_tree, candidate_ranges, node_limits
-from sphsim.particles import permute
+from sphsim.smoothing import Reorder
 from sphsim.physics import variable_h
 
 # Candidates cover 1.05x each group's largest predicted h: room for h to settle within an
@@ -145,6 +145,7 @@ class Smoothing:
         self.sigma = kernel_module.SIGMA[scene.dim - 1]
         self.params = variable_h.params(scene, derived)
         self.report = None
+        self.reorder = Reorder()
         self.timings = dict(neighbours=0.0, density=0.0)
         self.dhdt = None   # dh/dt of the last evaluation's state, in its order
         self.iterations = dict(evaluations=0, particles=0, passes=0)   # totals, for benchmarks
@@ -156,7 +157,7 @@ class Smoothing:
         if self.predict and dt is not None and self.dhdt is not None and self.dhdt.size == S.h.size:
             S.h[:] = np.clip(S.h + dt * self.dhdt, p.h_min, p.h_max)
         tree = build_tree(S.x, S.h, self.dim)
-        S = permute(S, tree.order, overwritten)
+        S = self.reorder(S, tree.order, overwritten)
         n = S.m.size
         room = np.full(tree.leaves.size, SEARCH_MARGIN)
         todo = np.arange(n)

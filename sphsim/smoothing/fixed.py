@@ -6,7 +6,7 @@ its 3^d neighbours hold exactly the candidates every particle of the cell needs.
 from time import perf_counter
 
 from sphsim.neighbours.cell_list import build_cells, cell_ranges
-from sphsim.particles import permute
+from sphsim.smoothing import Reorder
 
 # Cells are a hair wider than the kernel support so that rounding in (x - x_min)/size can never
 # put two particles closer than the support into non-adjacent cells.
@@ -47,13 +47,14 @@ class Smoothing:
         self.wnorm = sigma / derived.h**scene.dim
         self.gnorm = sigma / derived.h ** (scene.dim + 2)
         self.report = None
+        self.reorder = Reorder()
         self.timings = dict(neighbours=0.0, density=0.0)
         self.last_cells = None
 
     def density(self, module, S, overwritten, dt=None):
         t0 = perf_counter()
         cells = build_cells(S.x, self.dim, self.cut * CELL_MARGIN)
-        S = permute(S, cells.order, overwritten)
+        S = self.reorder(S, cells.order, overwritten)
         ranges = cell_ranges(cells)
         t1 = perf_counter()
         module.density(S, *ranges, self.h, self.wnorm)
