@@ -25,8 +25,10 @@ SETS = [
     ("+ viscosity", ["pressure", "toy_gravity", "damping", "viscosity"], []),
     ("+ energy (ideal gas)", ["pressure", "toy_gravity", "damping", "viscosity", "energy"],
      ["eos.kind=ideal_gas"]),
-    # Not a term but a different loop: h solved per particle, both kernels per pair, cells for the
-    # largest h. Its eta (0.95 for this kernel) matches the fixed-h neighbour count at mean density.
+    # Not a term but a smoothing scheme: h solved per particle, both kernels per pair, a tree for
+    # the neighbours. At this fixed dt the cloud blows apart under variable h within ten steps
+    # (every h at h_max by step 7, before and after the tree), so this row prices a broken run:
+    # benchmarks/variable_h_cost.py --case cloud compares it at dt: auto instead.
     ("+ variable_h", ["pressure", "toy_gravity", "damping", "viscosity", "energy", "variable_h"],
      ["eos.kind=ideal_gas"]),
 ]

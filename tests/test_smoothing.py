@@ -85,3 +85,23 @@ def test_effect_order_gives_the_same_module_and_the_same_bits(smoothing):
         results.append((unpermute(S, S.a), unpermute(S, S.rho), unpermute(S, S.h)))
     for a, b in zip(*results):
         assert np.array_equal(a, b)
+
+
+def test_reorder_reuses_only_states_it_returned_and_never_gathers_in_place():
+    from sphsim.smoothing import Reorder
+
+    rng = np.random.default_rng(3)
+    S0 = new_particles(rng.random((3, 50)), rng.random((3, 50)), rng.random(50), 0.1)
+    x0 = S0.x.copy()
+    order = rng.permutation(50)
+    r = Reorder()
+    A = r(S0, order)
+    B = r(A, order)
+    C = r(B, order)   # A was handed back: its arrays are C's
+    assert C.x is A.x and np.array_equal(S0.x, x0)   # the caller's own state is never written
+    np.testing.assert_array_equal(C.x, x0[:, order[order[order]]])
+    np.testing.assert_array_equal(C.ids, np.arange(50)[order[order[order]]])
+    D = r(C, order)
+    E = r(C, order)   # the same state twice: the spare is C itself, so E gets fresh arrays
+    assert E.x is not C.x
+    np.testing.assert_array_equal(D.x, E.x)

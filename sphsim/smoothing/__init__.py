@@ -52,7 +52,7 @@ class Reorder:
         from sphsim.particles import CARRIED, Particles
 
         out = self._spare
-        if out is None or out.x.shape != S.x.shape:
+        if out is None or out is S or out.x.shape != S.x.shape:   # never gather a state into itself
             out = Particles(*[np.empty_like(arr) for arr in S])
         _gather_carried(S.x, S.v, S.m, S.u, S.h, S.omega, S.ids, order,
                         out.x, out.v, out.m, out.u, out.h, out.omega, out.ids)
