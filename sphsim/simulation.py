@@ -13,6 +13,7 @@ from sphsim.forces import Forces
 from sphsim.integrators import courant_dt, force_dt, leapfrog_step
 from sphsim.neighbours.cell_list import CellListError
 from sphsim.particles import Particles
+from sphsim.physics import smoothing_sections
 from sphsim.scenes import scene_module
 
 DIAGNOSTICS = ["step", "time", "dt", "kinetic_energy", "internal_energy", "potential_energy",
@@ -132,10 +133,8 @@ def resolved_parameters(scene, derived=None):
                    "exact.lambda": d.lam, "exact.radius": d.radius, "exact.mass": d.mass,
                    "exact.k": scene.eos.k, "exact.n": scene.eos.n})
     params.update(d.extra)
-    if "variable_h" in scene.effects:
-        from sphsim.physics import variable_h
-
-        params.update({f"variable_h.{k}": v for k, v in variable_h.resolve(scene, d).items()})
+    for section, values in smoothing_sections(scene, d)[1].items():   # the smoothing scheme's, resolved
+        params.update({f"{section}.{k}": v for k, v in values.items()})
     return params
 
 
