@@ -105,3 +105,17 @@ def test_reorder_reuses_only_states_it_returned_and_never_gathers_in_place():
     E = r(C, order)   # the same state twice: the spare is C itself, so E gets fresh arrays
     assert E.x is not C.x
     np.testing.assert_array_equal(D.x, E.x)
+
+
+def test_adaptive_h_starts_from_h_zero():
+    """A hand-made state with h = 0 everywhere: the groups' room starts at h_min and grows."""
+    sc = scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"], kernel={"h": 0.1})
+    rng = np.random.default_rng(0)
+    x = np.zeros((3, 200))
+    x[:2] = rng.normal(size=(2, 200)) * 0.3
+    forces = Forces(sc, derive(sc))
+    S = forces(new_particles(x.copy(), np.zeros((3, 200)), np.full(200, 0.01), 0.0))
+    assert forces.smoothing_report is None
+    h = unpermute(S, S.h)
+    np.testing.assert_allclose(h, naive.smoothing_lengths(x, np.full(200, 0.01), forces.h_params.eta,
+                                                          "truncated_gaussian", 2), rtol=1e-5)

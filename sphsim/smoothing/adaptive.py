@@ -160,12 +160,15 @@ class Smoothing:
         S = self.reorder(S, tree.order, overwritten)
         n = S.m.size
         room = np.full(tree.leaves.size, SEARCH_MARGIN)
+        # never below h_min: a group whose h are all 0 (a state made by hand) still sees itself
+        # and can grow
+        hmax = np.maximum(tree.hmax, p.h_min)
         todo = np.arange(n)
         status = np.zeros(n, dtype=np.int8)
         iterations = np.zeros(n, dtype=np.int64)
         t_density = 0.0
         while True:
-            lim = node_limits(tree.child, tree.hmax, room, tree.leaves, p.h_max)
+            lim = node_limits(tree.child, hmax, room, tree.leaves, p.h_max)
             ranges = candidate_ranges(tree, lim, self.support, dim=self.dim)
             hlim = lim[tree.leaves]
             t1 = perf_counter()
