@@ -119,3 +119,27 @@ def test_adaptive_h_starts_from_h_zero():
     h = unpermute(S, S.h)
     np.testing.assert_allclose(h, naive.smoothing_lengths(x, np.full(200, 0.01), forces.h_params.eta,
                                                           "truncated_gaussian", 2), rtol=1e-5)
+
+
+@pytest.mark.skipif(__import__("numba").config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
+def test_adaptive_h_is_bitwise_identical_on_one_and_two_threads():
+    """The tree's walk and the h solve run in parallel; each particle's sums keep their order."""
+    import numba
+
+    from sphsim.simulation import Simulation
+
+    def run(threads):
+        before = numba.get_num_threads()
+        numba.set_num_threads(threads)
+        try:
+            sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"],
+                                   particles={"n": 400}, time={"dt": "auto", "t_end": 1.0}))
+            for _ in range(15):
+                sim.advance()
+            return sim.state
+        finally:
+            numba.set_num_threads(before)
+
+    one, two = run(1), run(2)
+    for name in ("x", "v", "h", "rho", "a", "ids"):
+        assert np.array_equal(getattr(one, name), getattr(two, name)), name
