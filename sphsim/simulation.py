@@ -148,10 +148,10 @@ class Simulation:
             self._resume(start)
             return
         state, self.extra_outputs = module.initial_state(scene, self.derived)
-        self.state, _ = self.forces(state)
+        self.state = self.forces(state)
         start = getattr(eos_module(scene.eos.kind), "start", None)   # the EOS's own initial u
         if start is not None and start(self.state, scene):
-            self.state, _ = self.forces(self.state)
+            self.state = self.forces(self.state)
         self.step, self.time = 0, 0.0
         self._segment, self._segment_start, self._steps_in_segment = 0, 0.0, 0
         self.next_snapshot = 0

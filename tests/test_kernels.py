@@ -121,7 +121,7 @@ def _relaxed_lattice(kind, neighbours, t_end=15.0):
                            time={"t_end": t_end, "dt": "auto"}, output={"every": t_end}))
     x = np.zeros((3, n))
     x[:2] = pts
-    sim.state, _ = sim.forces(new_particles(x, np.zeros((3, n)), np.full(n, 2.0 / n), sim.derived.h))
+    sim.state = sim.forces(new_particles(x, np.zeros((3, n)), np.full(n, 2.0 / n), sim.derived.h))
     return sim.run_to_end()
 
 

@@ -22,7 +22,7 @@ def test_pressure_1977_matches_reference(kernel, dim):
     forces = Forces(sc, derive(sc))
     S0 = random_state(dim, 300, 0.12, seed=dim)
     x0 = S0.x.copy()
-    S, _ = forces(S0)
+    S = forces(S0)
     rho = unpermute(S, S.rho)
     P = sc.eos.k * rho ** (1 + 1 / sc.eos.n)
     acc = naive_lecture.pressure_1977(x0, S0.m, rho, P, 0.12, kernel, dim)
@@ -39,7 +39,7 @@ def test_total_energy_rate_is_the_lectures_sum():
     S0 = random_state(2, 250, 0.12, seed=3)
     S0.u[:] = np.random.default_rng(4).uniform(0.5, 1.5, S0.m.size)
     x0, v0, u0 = S0.x.copy(), S0.v.copy(), S0.u.copy()
-    S, _ = Forces(sc, derive(sc))(S0)
+    S = Forces(sc, derive(sc))(S0)
     rho = naive.density(x0, S0.m, 0.12, "cubic_spline", 2)
     P = (5 / 3 - 1) * rho * u0
     visc_a, visc_du = naive.viscosity_terms(x0, v0, S0.m, rho, np.sqrt(5 / 3 * P / rho), 0.12, "cubic_spline",

@@ -53,7 +53,7 @@ def test_variable_h_holds_the_asked_neighbour_count():
     assert sim.parameters()["variable_h.eta"] == pytest.approx(resolution.eta_for(target, "wendland_c4", 2))
     x = np.zeros((3, n))
     x[:2] = pts
-    S, _ = sim.forces(new_particles(x, np.zeros((3, n)), np.full(n, 2.0 / n), sim.derived.h))
+    S = sim.forces(new_particles(x, np.zeros((3, n)), np.full(n, 2.0 / n), sim.derived.h))
     inner = np.hypot(S.x[0], S.x[1]) < radius - 4.0 * np.median(S.h)
     assert mean_count(S.x[:2], 2.0 * S.h, inner) == pytest.approx(target, rel=0.03)
 
