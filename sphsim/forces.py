@@ -1,6 +1,8 @@
 """Forces: density, equation of state and accelerations with exactly the scene's effects."""
 from time import perf_counter
 
+import numpy as np
+
 from sphsim import kernels, physics
 from sphsim.scheme import load_scheme_module, term_effects
 from sphsim.smoothing import scheme_module
@@ -56,6 +58,17 @@ class Forces:
         for arr in follow:
             self.smoothing.reorder.follow(arr, self.smoothing.last_order)
         return S
+
+    def carried(self):
+        """{name: array} the run carries beyond the state, in its order (adaptive smoothing:
+        dh/dt, from which the next step predicts h): stored in snapshots for a bitwise resume."""
+        dhdt = getattr(self.smoothing, "dhdt", None)
+        return {} if dhdt is None else {"dhdt": dhdt}
+
+    def restore(self, carried):
+        """Take back what carried() gave, read from a snapshot (absent keys are left alone)."""
+        if "dhdt" in carried and hasattr(self.smoothing, "dhdt"):
+            self.smoothing.dhdt = np.array(carried["dhdt"], dtype=np.float64)
 
     @property
     def smoothing_report(self):

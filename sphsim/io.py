@@ -50,6 +50,9 @@ RESTART_FIELDS = {
     "SignalSpeed": "vsig",
 }
 SUPPORT_ATTR, KERNEL_ATTR, EXACT_H = "KernelSupportRadius", "KernelName", "KernelH"
+# What a run carries beyond the state, written when it has it: adaptive smoothing's dh/dt, from
+# which the next step predicts h (without it a resumed run would agree only to the h tolerance).
+EXTRA_FIELDS = {"SmoothingLengthRate": "dhdt"}
 
 
 def kernel_support(parameters):
@@ -77,7 +80,8 @@ def datasets(data, support=1.0):
     The engine keeps particles in cell order, which changes as they move; ID order is the one
     a user can follow a particle in from one time to the next."""
     order = np.argsort(data["ids"], kind="stable")
-    names = {**{name: attr for name, (attr, _) in FIELDS.items()}, **RESTART_FIELDS, EXACT_H: "h"}
+    names = {**{name: attr for name, (attr, _) in FIELDS.items()}, **RESTART_FIELDS, EXACT_H: "h",
+             **EXTRA_FIELDS}
     out = {name: (data[attr].T if data[attr].ndim == 2 else data[attr])[order].copy()
            for name, attr in names.items() if attr in data}
     if "SmoothingLength" in out:
@@ -125,7 +129,7 @@ def snapshot_path(directory, index):
     return Path(directory) / f"snapshot_{index:04d}.h5"
 
 
-def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
+def write_snapshot(path, S, time, step, dim, parameters, schedule=None, extra=None):
     """Write state S at `time` to `path` atomically (temporary file, flush, fsync, rename).
 
     schedule: the run's position in its output schedule ({name: number}), kept in /Header as
@@ -136,7 +140,7 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
     """
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    image = _file_image(S, time, step, dim, parameters, schedule)
+    image = _file_image(S, time, step, dim, parameters, schedule, extra or {})
     try:
         with open(tmp, "wb") as handle:
             handle.write(image)
@@ -152,7 +156,7 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None):
             pass
 
 
-def _file_image(S, time, step, dim, parameters, schedule):
+def _file_image(S, time, step, dim, parameters, schedule, extra):
     """The bytes of the snapshot file, built with HDF5's in-memory driver."""
     with h5py.File(f"snapshot-{id(S)}", "w", driver="core", backing_store=False) as f:
         _write_header(f, S, time, step, dim)
@@ -167,6 +171,9 @@ def _file_image(S, time, step, dim, parameters, schedule):
         for name, attr in RESTART_FIELDS.items():
             gas.create_dataset(name, data=getattr(S, attr), fletcher32=True)
         gas.create_dataset(EXACT_H, data=S.h, fletcher32=True)
+        for name, attr in EXTRA_FIELDS.items():
+            if attr in extra:
+                gas.create_dataset(name, data=extra[attr], fletcher32=True)
         params = f.create_group("Parameters")
         for key, value in parameters.items():
             params.attrs[key] = _attr_value(value)
@@ -253,8 +260,11 @@ def _read(f, path):
     data["h"] = gas[EXACT_H][()] if EXACT_H in gas else data["h"] / float(header.get(SUPPORT_ATTR, 1.0))
     for name, attr in RESTART_FIELDS.items():
         data[attr] = gas[name][()] if name in gas else np.zeros(n)
-    for name, attr in [*RESTART_FIELDS.items(), (EXACT_H, "h")]:
-        if data[attr].shape != (n,):
+    for name, attr in EXTRA_FIELDS.items():
+        if name in gas:
+            data[attr] = gas[name][()]
+    for name, attr in [*RESTART_FIELDS.items(), (EXACT_H, "h"), *EXTRA_FIELDS.items()]:
+        if attr in data and data[attr].shape != (n,):
             raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape}, expected ({n},)")
     params = {k: _from_attr(v) for k, v in f["Parameters"].attrs.items()} if "Parameters" in f else {}
     schedule = {k[len("sphsim_"):]: _from_attr(v) for k, v in header.items() if k.startswith("sphsim_")}

@@ -160,10 +160,11 @@ class RunWriter:
     def diagnostics(self, step, t, dt, row):
         self._csv.writerow([step, repr(t), repr(dt)] + [repr(float(row[k])) for k in DIAGNOSTICS[3:]])
 
-    def write(self, name, S, t, step, schedule=None):
-        """Write a snapshot file `name` in the run folder; diagnostics are flushed with it."""
+    def write(self, name, S, t, step, schedule=None, extra=None):
+        """Write a snapshot file `name` in the run folder (extra: what the run carries beyond
+        the state, io.EXTRA_FIELDS); diagnostics are flushed with it."""
         self._file.flush()
         os.fsync(self._file.fileno())
         path = self.directory / name
-        io.write_snapshot(path, S, t, step, self.dim, self.parameters, schedule)
+        io.write_snapshot(path, S, t, step, self.dim, self.parameters, schedule, extra)
         return path

@@ -160,6 +160,7 @@ class Simulation:
     def _resume(self, snap):
         sched = snap.schedule
         self.state = state_from_snapshot(snap)
+        self.forces.restore(snap.data)   # e.g. adaptive smoothing's dh/dt: the next h prediction
         self.step, self.time = snap.step, snap.time
         self._segment, self._segment_start = int(sched["segment"]), float(sched["segment_start"])
         self._steps_in_segment = int(sched["steps_in_segment"])
@@ -390,7 +391,8 @@ class Simulation:
                 on_step(self)
             if stop is not None and not self.finished and stop():
                 try:
-                    path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule())
+                    path = writer.write(RESTART_FILE, self.state, self.time, self.step, self.schedule(),
+                                        self.forces.carried())
                 except OSError as err:   # disk full: say so, the snapshots are still whole
                     from sphsim.faults import describe_os_error
 
@@ -400,6 +402,6 @@ class Simulation:
     def _snapshot(self, writer):
         self.next_snapshot += 1
         path = io.snapshot_path(writer.directory, self.next_snapshot - 1)
-        writer.write(path.name, self.state, self.time, self.step, self.schedule())
+        writer.write(path.name, self.state, self.time, self.step, self.schedule(), self.forces.carried())
         writer.snapshots.append(path)
         self.last_snapshot_time = self.time

@@ -152,3 +152,29 @@ def test_eta_auto_follows_the_kernel_and_h_factor_and_is_recorded():
     # the star's length 2R) is the larger, eta = h N / 2R.
     one_d = resolved_parameters(scene(dim=1, effects=["pressure", "variable_h"], particles={"n": 100}))
     assert one_d["variable_h.eta"] == pytest.approx(one_d["kernel.h"] * 100 / 1.5)
+
+
+@pytest.mark.parametrize("from_restart", [True, False])
+def test_a_resumed_variable_h_run_is_bitwise_the_uninterrupted_one(tmp_path, from_restart):
+    """dh/dt, from which each step predicts h, is stored with every snapshot and restart.h5, so
+    a run stopped and resumed (from restart.h5, or from its last snapshot as after a kill) ends
+    with bitwise the data of the run that never stopped."""
+    import h5py
+
+    import sphsim
+
+    scene = sphsim.load_scene("collapse", {"particles.n": 80, "time.t_end": 0.6, "output.every": 0.2,
+                                           "effects": ["pressure", "toy_gravity", "damping", "variable_h"]})
+    sphsim.Simulation(scene).run(tmp_path / "full")
+    out = tmp_path / "run"
+    sim = sphsim.Simulation(scene)
+    with pytest.raises(sphsim.RunInterrupted):
+        sim.run(out, stop=lambda: sim.time > 0.3)
+    if not from_restart:
+        (out / "restart.h5").unlink()   # as if killed: resume from snapshot_0001 (t = 0.2)
+    sphsim.Simulation.resume(out).run()
+    for name in ("snapshot_0002.h5", "snapshot_0003.h5"):
+        with h5py.File(tmp_path / "full" / name) as a, h5py.File(out / name) as b:
+            assert "SmoothingLengthRate" in b["PartType0"]
+            for key in a["PartType0"]:
+                assert np.array_equal(a["PartType0"][key][()], b["PartType0"][key][()]), (name, key)

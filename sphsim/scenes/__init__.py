@@ -77,4 +77,18 @@ def scene_from_parameters(parameters):
             for part in parents:
                 node = node.setdefault(part, {})
             node[leaf] = value
+    _neighbours_rule(parameters, data)
     return scene_from_dict(data)
+
+
+def _neighbours_rule(parameters, data):
+    """kernel.neighbours as the scene gave it (its stored value is the count resolved), and no
+    variable_h.eta where the count set it (giving both is refused)."""
+    from sphsim.config import AUTO, UNSET
+
+    rule = parameters.get("kernel.neighbours_rule")
+    if rule is None:
+        return
+    data.setdefault("kernel", {})["neighbours"] = rule if rule in (AUTO, UNSET) else float(rule)
+    if rule != UNSET:
+        data.get("variable_h", {}).pop("eta", None)
