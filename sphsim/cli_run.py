@@ -1,7 +1,6 @@
 """`sphsim run` and `sphsim collide` from a scene to a finished run folder: signals handled from
 the start, one writer per folder, resume, the progress bar and the summary; every way a run can
 end early is one line and its exit status."""
-import contextlib
 import sys
 import time
 from pathlib import Path
@@ -76,22 +75,12 @@ def _run_checked(sim, out, stop):
                         f"snapshots up to t = {sim.last_snapshot_time:.6g} kept in {out}") from None
 
 
-@contextlib.contextmanager
 def _locked(out):
-    from sphsim.lock import FolderLock, FolderLocked
+    from sphsim.lock import locked
 
     if out.exists() and not out.is_dir():
         raise InputError(f"output.dir: {out} exists and is not a folder")
-    try:
-        lock = FolderLock(out).acquire()
-    except FolderLocked as err:
-        raise InputError(f"output.dir: {err}") from None
-    except OSError as err:
-        raise InputError(f"output.dir: cannot write to {out} ({err.strerror})") from None
-    try:
-        yield lock
-    finally:
-        lock.release()
+    return locked(out, InputError, "output.dir")
 
 
 def _checkpoint(out, scene):

@@ -11,6 +11,7 @@ import fcntl
 import os
 import socket
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 LOCK_FILE = ".sphsim.lock"
@@ -72,6 +73,22 @@ class FolderLock:
 
     def __exit__(self, *exc):
         self.release()
+
+
+@contextmanager
+def locked(folder, error, label):
+    """Hold the folder's lock for the with-block; a held or unwritable folder is error(message),
+    the message starting with `label` (the key or option that named the folder)."""
+    try:
+        lock = FolderLock(folder).acquire()
+    except FolderLocked as err:
+        raise error(f"{label}: {err}") from None
+    except OSError as err:
+        raise error(f"{label}: cannot write to {folder} ({err.strerror})") from None
+    try:
+        yield lock
+    finally:
+        lock.release()
 
 
 def _read(fd):

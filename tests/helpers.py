@@ -10,3 +10,22 @@ def scene(**sections):
 def unpermute(S, array):
     """`array` (particle axis last) back in particle-ID order."""
     return array[..., S.ids.argsort()]
+
+
+def cli(*args, **kwargs):
+    """`python -m sphsim.cli ARGS` as a real process (signals, locks, kills)."""
+    import subprocess
+    import sys
+
+    return subprocess.Popen([sys.executable, "-m", "sphsim.cli", *map(str, args)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
+
+
+def wait_for(path, timeout=60):
+    """Wait until `path` exists (a run has got that far), at most `timeout` seconds."""
+    import time
+
+    deadline = time.time() + timeout
+    while not path.exists():
+        assert time.time() < deadline, f"{path} never appeared"
+        time.sleep(0.02)

@@ -14,6 +14,7 @@ from sphsim.cli import main
 from sphsim.lock import FolderLock, FolderLocked
 
 from conftest import CONFIGS
+from helpers import cli, wait_for
 
 COLLAPSE = str(CONFIGS / "collapse.yaml")
 TINY = ["--set", "particles.n=40", "--set", "time.t_end=0.08", "--set", "output.every=0.04", "--no-plot"]
@@ -30,18 +31,6 @@ def one_line_error(result, code=2):
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("Error: "), result.output
     return lines[0]
-
-
-def cli(*args, **kwargs):
-    return subprocess.Popen([sys.executable, "-m", "sphsim.cli", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
-
-
-def wait_for(path, timeout=60):
-    deadline = time.time() + timeout
-    while not path.exists():
-        assert time.time() < deadline, f"{path} never appeared"
-        time.sleep(0.02)
 
 
 # -- 1. paths from the command line are taken literally ----------------------------------------

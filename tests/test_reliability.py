@@ -1,8 +1,5 @@
 """Never lose data: stops on non-finite values, signals, SIGKILL and --resume, damaged inputs."""
 import signal
-import subprocess
-import sys
-import time
 
 import h5py
 import numpy as np
@@ -14,22 +11,11 @@ from sphsim.config import load_scene
 from sphsim.simulation import Simulation, SimulationError
 
 from conftest import CONFIGS
+from helpers import cli, wait_for
 
 COLLAPSE = str(CONFIGS / "collapse.yaml")
 # 1600 steps of N = 400: long enough to be killed part way, ~2 s on 2 cores once compiled.
 LONG = ["--set", "particles.n=400", "--set", "time.t_end=64", "--set", "output.every=0.5", "--no-plot"]
-
-
-def cli(*args, **kwargs):
-    return subprocess.Popen([sys.executable, "-m", "sphsim.cli", *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **kwargs)
-
-
-def wait_for(path, timeout=60):
-    deadline = time.time() + timeout
-    while not path.exists():
-        assert time.time() < deadline, f"{path} never appeared"
-        time.sleep(0.02)
 
 
 def assert_same_snapshot(a, b):

@@ -104,20 +104,10 @@ def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, e
         return _run_grid(sweep, grid, out, scheduler, workers, retry_failed, echo, connection, threads)
 
 
-@contextmanager
 def _locked(out):
-    from sphsim.lock import FolderLock, FolderLocked
+    from sphsim.lock import locked
 
-    try:
-        lock = FolderLock(out).acquire()
-    except FolderLocked as err:
-        raise SweepError(f"--output: {err}") from None
-    except OSError as err:
-        raise SweepError(f"--output: cannot write to {out} ({err.strerror})") from None
-    try:
-        yield lock
-    finally:
-        lock.release()
+    return locked(out, SweepError, "--output")
 
 
 def _run_grid(sweep, grid, out, scheduler, workers, retry_failed, echo, connection, threads):
