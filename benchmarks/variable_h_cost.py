@@ -93,7 +93,7 @@ def compare(label, base, S, steps, kernel):
 
 def star(steps, n=1600):
     base = dict(dim=2, effects=["damping", "pressure", "toy_gravity"], particles={"n": n},
-                kernel={"kind": "cubic_spline"}, time={"dt": 0.005, "t_end": 1e9})
+                kernel={"kind": "cubic_spline"}, time={"dt": 0.005, "t_end": 1e9}, output={"every": 1e9})
     relax = Simulation(scene_from_dict({**base, "effects": base["effects"] + ["variable_h"],
                                         "time": {"dt": "auto", "t_end": 8.0}, "output": {"every": 8.0}}))
     while not relax.finished:
@@ -107,7 +107,7 @@ def cloud(steps, n=20_000):
     dt = "auto"
     base = dict(dim=2, effects=["damping", "energy", "pressure", "toy_gravity", "viscosity"],
                 eos={"kind": "ideal_gas"}, particles={"n": n}, kernel={"kind": "truncated_gaussian"},
-                time={"dt": dt, "t_end": 1e9})
+                time={"dt": dt, "t_end": 1e9}, output={"every": 1e9})
     sim = Simulation(scene_from_dict(base))
     compare("random cloud", base, sim.state, steps, "truncated_gaussian")
 
@@ -116,7 +116,7 @@ def clump(steps, n=10_000):
     """n particles inside 1e-3 R at 2 R from a 300-particle star (tests/test_hard_cases' scene)
     against a uniform star of n + 300, both with variable h and dt: auto."""
     base = dict(dim=2, effects=["damping", "pressure", "toy_gravity", "variable_h"], particles={"n": n + 300},
-                kernel={"kind": "cubic_spline"}, time={"dt": "auto", "t_end": 1e9},
+                kernel={"kind": "cubic_spline"}, time={"dt": "auto", "t_end": 1e9}, output={"every": 1e9},
                 variable_h={"h_min": 1e-9})
     uniform = Simulation(scene_from_dict(base))
     star = Simulation(scene_from_dict({**base, "particles": {"n": 300}})).state

@@ -452,3 +452,18 @@ def test_a_second_sweep_into_a_busy_sweep_folder_is_refused(tmp_path):
         line = one_line_error(invoke("sweep", sweep, "-o", tmp_path / "out"))
     assert "--output: " in line and f"pid {os.getpid()} on " in line, line
     assert not (tmp_path / "out").exists()   # nothing written: the holder's lock made it, and removed it
+
+
+def test_the_run_folder_deleted_mid_run_is_one_line_exit_1(tmp_path):
+    """The folder removed under a running `sphsim run` (a user's rm -r): the next snapshot
+    cannot be written, and the run says so in one line naming the folder, exit 1, no traceback."""
+    import shutil
+
+    out = tmp_path / "run"
+    proc = cli("run", COLLAPSE, *LONG, "-o", out)
+    wait_for(out / "snapshot_0001.h5")
+    shutil.rmtree(out)
+    _, err = proc.communicate(timeout=300)
+    lines = err.strip().splitlines()
+    assert proc.returncode == 1 and len(lines) == 1 and lines[0].startswith("Error: "), err
+    assert str(out) in lines[0] and "Traceback" not in err
