@@ -49,7 +49,7 @@ def time_steps(n, threads, min_seconds=2.0):
     # dt scales with h ~ N^-1/2 so the Courant number stays that of the lecture's N = 100 run;
     # with dt = 0.04 at N = 1e5 the cloud would fly apart and the timing would measure nothing.
     dt = 0.04 * (100 / n) ** 0.5
-    sim = Simulation(load_scene(CONFIG, [f"particles.n={n}", "time.t_end=1e9", f"time.dt={dt}"]))
+    sim = Simulation(load_scene(CONFIG, [f"particles.n={n}", "time.t_end=1e9", "output.every=1e9", f"time.dt={dt}"]))
     sim.advance()   # first step: any compilation happens here
     steps, started = 0, time.perf_counter()
     while time.perf_counter() - started < min_seconds or steps < 5:

@@ -1,7 +1,10 @@
 """What each effect costs: time per step of the collapse scene with each effect set.
 
-configs/collapse.yaml at N particles (2D, truncated Gaussian, dt scaled with h as in
-collapse_timing.py), full leapfrog steps through Simulation.advance, warm numba cache.
+configs/collapse.yaml at N particles (2D, truncated Gaussian, time.dt: auto), full leapfrog
+steps through Simulation.advance, warm numba cache. dt is auto because the fixed dt scaled with h
+(0.04 sqrt(100/N)) is 14x the Courant step once viscosity and the energy equation heat the
+cloud: that run now stops at its first negative internal energy (sphsim.validity) instead of
+pricing a broken run, as it did before.
 Adding an effect adds its term to the generated loop; an effect not named is not in it.
 
     python benchmarks/effects_cost.py [--n 20000] [--threads 2] [--steps 40]
@@ -27,17 +30,14 @@ SETS = [
     ("+ energy (ideal gas)", ["pressure", "toy_gravity", "damping", "viscosity", "energy"],
      ["eos.kind=ideal_gas"]),
     # Not a term but a smoothing scheme: h solved per particle, both kernels per pair, a tree for
-    # the neighbours. At this fixed dt the cloud blows apart under variable h within ten steps
-    # (every h at h_max by step 7, before and after the tree), so this row prices a broken run:
-    # benchmarks/variable_h_cost.py --case cloud compares it at dt: auto instead.
+    # the neighbours (benchmarks/variable_h_cost.py compares it at equal neighbour counts).
     ("+ variable_h", ["pressure", "toy_gravity", "damping", "viscosity", "energy", "variable_h"],
      ["eos.kind=ideal_gas"]),
 ]
 
 
 def time_per_step(n, effects, extra, steps):
-    dt = 0.04 * (100 / n) ** 0.5
-    sets = [f"particles.n={n}", "time.t_end=1e9", f"time.dt={dt}", f"effects={effects}"] + extra
+    sets = [f"particles.n={n}", "time.t_end=1e9", "output.every=1e5", "time.dt=auto", f"effects={effects}"] + extra
     sim = Simulation(load_scene(CONFIG, sets))
     sim.advance()
     started = time.perf_counter()
