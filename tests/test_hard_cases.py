@@ -67,8 +67,17 @@ def test_particle_a_million_radii_away():
     x = sim.state.x.copy()
     x[0, 0] = 1e6 * 0.75
     sim = with_state(sim, x)
-    cells = sim.forces.last_cells
-    assert cells.rows.shape[0] <= 300   # occupied cells only, no grid over the 1e6 R box
+    import tracemalloc
+
+    from sphsim.neighbours.cell_list import build_cells
+
+    tracemalloc.start()   # what binning this state really allocates (counters included)
+    try:
+        build_cells(sim.state.x, 2, sim.forces.cut)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 400 * 300 * 2 + 20_000   # O(N): a grid over the 1e6 R box would be ~1e13 cells
     steps(sim, 50)
     far = np.flatnonzero(sim.state.ids == 0)[0]
     # It feels only toy gravity and damping: x'' = -lambda x - nu x', never a neighbour.
