@@ -29,3 +29,15 @@ def wait_for(path, timeout=60):
     while not path.exists():
         assert time.time() < deadline, f"{path} never appeared"
         time.sleep(0.02)
+
+
+def perturbed_disc(radius, count, seed, jitter=0.1):
+    """(2, ~count) points of a square lattice inside a disc of `radius` (spacing for `count`
+    points), each moved by up to `jitter` spacings: a star without a random cloud's clumps."""
+    import numpy as np
+
+    a = radius * np.sqrt(np.pi / count)
+    grid = np.arange(-radius, radius + a, a)
+    pts = np.stack(np.meshgrid(grid, grid)).reshape(2, -1)
+    pts = pts[:, np.hypot(*pts) < radius]
+    return pts + np.random.default_rng(seed).uniform(-jitter, jitter, pts.shape) * a

@@ -105,16 +105,12 @@ def test_wendland_eta_matches_the_spline_width(name):
 def _relaxed_lattice(kind, neighbours, t_end=15.0):
     """A perturbed square lattice (spacing a, offsets up to 0.1a) filling the 2D toy star's disc,
     relaxed with damping into the star at a fixed h holding `neighbours` inside the support."""
-    from helpers import scene
+    from helpers import perturbed_disc, scene
     from sphsim.particles import new_particles
     from sphsim.simulation import Simulation
 
-    radius, rng = 0.75, np.random.default_rng(1)
-    a = radius * math.sqrt(math.pi / 900)
-    grid = np.arange(-radius, radius + a, a)
-    pts = np.stack(np.meshgrid(grid, grid)).reshape(2, -1)
-    pts = pts[:, np.hypot(*pts) < radius]
-    pts += rng.uniform(-0.1, 0.1, pts.shape) * a
+    radius = 0.75
+    pts = perturbed_disc(radius, 900, seed=1)
     n = pts.shape[1]
     sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "damping"], particles={"n": n},
                            kernel={"kind": kind, "neighbours": neighbours},

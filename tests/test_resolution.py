@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from helpers import scene
+from helpers import perturbed_disc, scene
 from sphsim import resolution
 from sphsim.config import ConfigError
 from sphsim.scenes import scene_module
@@ -41,12 +41,8 @@ def test_variable_h_holds_the_asked_neighbour_count():
     from sphsim.particles import new_particles
     from sphsim.simulation import Simulation
 
-    target, radius, rng = 60, 0.75, np.random.default_rng(3)
-    a = radius * np.sqrt(np.pi / 3000)
-    grid = np.arange(-radius, radius + a, a)
-    pts = np.stack(np.meshgrid(grid, grid)).reshape(2, -1)
-    pts = pts[:, np.hypot(*pts) < radius]
-    pts += rng.uniform(-0.1, 0.1, pts.shape) * a
+    target, radius = 60, 0.75
+    pts = perturbed_disc(radius, 3000, seed=3)
     n = pts.shape[1]
     sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "variable_h"], particles={"n": n},
                            kernel={"kind": "wendland_c4", "neighbours": target}, time={"t_end": 0.01}))
