@@ -80,7 +80,7 @@ def render(snapshot, quantity="density", pixels=512, extent=None, kind="column")
 
 def render_arrays(x, y, dz, h, weight, table, support, extent, nx, ny, normalise=True, power=2):
     """The driver on plain arrays: sum_j weight_j table(q) / h_j^power, q = |x - x_j| / h_j."""
-    order = np.argsort(y, kind="stable")
+    order = np.argsort(y, kind="quicksort")   # serial: 0.03 s on 1e6, "stable" 0.12 s
     f64 = lambda a: np.ascontiguousarray(np.asarray(a, dtype=np.float64)[order])
     x, y, dz, h, weight = f64(x), f64(y), f64(dz), f64(h), f64(weight)
     xmin, xmax, ymin, ymax = extent
