@@ -11,7 +11,9 @@ Mass is not lost to coarse pixels: each particle's kernel is integrated over the
 touches (the midpoint rule on a sub-grid fine enough to put at least ~4 samples across its
 support radius) and those pixel weights are normalised to sum to one, so the image of the
 density (2D) or the column density (3D) integrates to the mass of the particles in the frame
-to round-off, however small h is against a pixel. The kernel is the run's own
+to round-off, however small h is against a pixel. A particle at least SAMPLES_PER_SUPPORT
+pixels wide gets a sub-grid of one, i.e. one sample per pixel centre inside its support circle,
+in a loop of its own built to vectorise (_deposit_wide). The kernel is the run's own
 (`kernel.kind` in the snapshot's parameters), tabulated once per kernel and dimension, so one
 cached jitted driver serves every kernel.
 
@@ -241,6 +243,8 @@ def _deposit_wide(image, xj, yj, dzj, hj, c, pairs, scale, support, xmin, ymin, 
         half = hj * math.sqrt(s2 - base)
         a0 = max(math.ceil((xj - half - xmin) * inv_dx - 0.5), 0)
         a1 = min(math.floor((xj + half - xmin) * inv_dx - 0.5), nx - 1)
+        if a1 < a0:   # chord off the frame (a negative a1 would wrap the slice: zeros, wasted)
+            continue
         # a slice indexed from 0 with unsigned indices: no negative-index wraparound in the loops
         row, t0, x0 = image[b, a0:a1 + 1], base * scale, xmin + (a0 + 0.5) * dx - xj
         for a in range(row.size):

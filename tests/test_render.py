@@ -87,6 +87,19 @@ def test_2d_density_image_against_the_sph_sum_at_pixel_centres(tmp_path):
     np.testing.assert_allclose(image.ravel(), w @ snap.data["m"], rtol=2e-3, atol=1e-4 * image.max())
 
 
+def test_a_frame_that_cuts_the_star_holds_the_same_sph_sum(tmp_path):
+    """An extent over part of the star: particles wider than 4 pixels whose support circle lies
+    off the frame on either side, or crosses its edge, still give the sum at each pixel centre."""
+    snap = write_star(tmp_path / "s.h5", 2, 300, 0.08, kernel="truncated_gaussian")
+    extent = (-0.1, 0.5, -0.45, 0.15)
+    image, _ = render(snap, pixels=40, extent=extent)
+    X, Y = pixel_centres(extent, 40)
+    points = np.stack([X.ravel(), Y.ravel()])
+    r = np.sqrt(((points[:, :, None] - snap.data["x"][:2, None, :]) ** 2).sum(axis=0))
+    w = kernel_w("truncated_gaussian", 2, r, 0.08)
+    np.testing.assert_allclose(image.ravel(), w @ snap.data["m"], rtol=2e-3, atol=1e-4 * image.max())
+
+
 def test_3d_slice_is_the_sph_density_on_the_plane_of_the_centre_of_mass(tmp_path):
     snap = write_star(tmp_path / "s.h5", 3, 400, 0.15)
     image, extent = render(snap, pixels=40, kind="slice")
