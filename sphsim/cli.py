@@ -226,14 +226,15 @@ def plot(snapshot, output, quantity, scatter):
                          f"(use {', '.join(FIGURE_FORMATS)})")
     snap = _read(snapshot)
     _check_target(path)
-    from sphsim.figures import render_figure, save_figure
+    from sphsim._figure import save
+    from sphsim.figures import render_figure
     from sphsim.rendering import RenderError
 
     try:
         if quantity is None:
             click.echo(f"figure: {draw_snapshot(snap, path, scatter)}")
         else:
-            click.echo(f"figure: {save_figure(render_figure(snap, quantity), path)}")
+            click.echo(f"figure: {save(render_figure(snap, quantity), path)}")
     except RenderError as err:
         raise InputError(f"{snapshot}: {err}") from None
     except OSError as err:
@@ -243,15 +244,17 @@ def plot(snapshot, output, quantity, scatter):
 
 
 def _plot_diagnostics(directory, output):
-    from sphsim.figures import diagnostics_figure, save_figure
+    from sphsim._figure import save
+    from sphsim.errors import SphsimError
+    from sphsim.figures import diagnostics_figure
 
     if not (directory / "diagnostics.csv").is_file():
         raise InputError(f"{directory}: no diagnostics.csv (not a run folder)")
     try:
         fig = diagnostics_figure(directory)
-    except (ValueError, KeyError) as err:
+    except (SphsimError, ValueError, KeyError) as err:
         raise InputError(f"{directory}/diagnostics.csv: not readable ({err})") from None
-    click.echo(f"figure: {save_figure(fig, Path(output) if output else directory / 'diagnostics.png')}")
+    click.echo(f"figure: {save(fig, Path(output) if output else directory / 'diagnostics.png')}")
 
 
 @main.command()

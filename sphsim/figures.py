@@ -8,13 +8,13 @@ Figure and leaves the backend alone (the CLI picks one; a notebook keeps its own
 - diagnostics_figure(folder): energies and the relative drift of the total, momentum and
   angular momentum, and the time step, from the run's diagnostics.csv.
 """
-import csv
 from pathlib import Path
 
 import numpy as np
 
 from sphsim.analytic import toy_star_density
-from sphsim._figure import save, subplots
+from sphsim._figure import subplots
+from sphsim.diagnostics import read_diagnostics
 from sphsim.measures import exact_star
 from sphsim.rendering import render
 
@@ -25,11 +25,6 @@ RENDER_ABOVE = 2000
 PIXELS = 400
 LABELS = {"density": "density", "u": "internal energy", "P": "pressure", "speed": "speed",
           "h": "smoothing length"}
-
-
-def save_figure(fig, path, dpi=110):
-    """Write fig to path as PNG atomically (temporary name, then rename); returns the path."""
-    return save(fig, path, dpi=dpi)
 
 
 def exact_image(star, dim, X, Y, centre=(0.0, 0.0)):
@@ -106,20 +101,11 @@ def _difference_panel(ax, snapshot, image, extent, star):
     ax.figure.colorbar(shown, ax=ax, extend="both", label=f"difference / exact central {what}")
 
 
-def read_diagnostics_csv(folder):
-    """The columns of folder/diagnostics.csv as float arrays, by header name."""
-    path = Path(folder) / "diagnostics.csv"
-    with open(path, newline="") as f:
-        rows = list(csv.reader(f))
-    if len(rows) < 2:
-        raise ValueError(f"{path}: no diagnostics rows")
-    header, body = rows[0], np.array(rows[1:], dtype=float)
-    return {name: body[:, k] for k, name in enumerate(header)}
-
-
 def diagnostics_figure(folder):
     """Energies and the total's relative drift, momentum and angular momentum, dt, over time."""
-    d = read_diagnostics_csv(folder)
+    d = read_diagnostics(folder)
+    if d["time"].size == 0:
+        raise ValueError(f"{folder}/diagnostics.csv: no diagnostics rows")
     t = d["time"]
     fig, axes = subplots(2, 2, figsize=(11, 7.5), constrained_layout=True, sharex=True)
     energy, drift, momentum, step = axes.flat

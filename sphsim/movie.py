@@ -77,14 +77,27 @@ def make_movie(directory, output=None, fps=12, max_frames=100, render=False, on_
                         vmin=float(rho.min()), vmax=float(rho.max()))
     fig.colorbar(points, ax=ax, label="density")
     stamp = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", family="monospace")
+
+    def draw(k):
+        points.set_offsets(np.column_stack(coords[k]))
+        points.set_array(snaps[k].data["rho"])
+        stamp.set_text(f"t = {snaps[k].time:8.3f}")
+
+    return encode(fig, path, writer_cls, fps, draw, len(snaps))
+
+
+def encode(fig, path, writer_cls, fps, draw, count, on_frame=None):
+    """Write `count` frames of `fig` to `path` atomically (temporary name, then rename);
+    draw(k) sets frame k up before it is grabbed, on_frame(k + 1) follows each. Returns path."""
+    path = Path(path)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
     try:
         with writer_cls(fps=fps).saving(fig, str(tmp), dpi=90) as writer:
-            for snap, (a, b) in zip(snaps, coords):
-                points.set_offsets(np.column_stack([a, b]))
-                points.set_array(snap.data["rho"])
-                stamp.set_text(f"t = {snap.time:8.3f}")
+            for k in range(count):
+                draw(k)
                 writer.grab_frame()
+                if on_frame is not None:
+                    on_frame(k + 1)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

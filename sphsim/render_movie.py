@@ -6,13 +6,11 @@ frames: a brighter frame is denser gas, not a rescaled picture. Then the frames 
 `on_frame(done, total)` is called after each frame is rendered and after each is encoded
 (total = twice the frames), for a progress bar.
 """
-import os
-from pathlib import Path
-
 import numpy as np
 
 from sphsim._figure import subplots
 from sphsim.io import kernel_support, read_snapshot
+from sphsim.movie import encode
 from sphsim.rendering import default_extent, render
 
 PIXELS = 360   # frames are 5.5 in at 90 dpi: about one pixel of the render per screen pixel
@@ -46,17 +44,10 @@ def write_render_movie(paths, path, writer_cls, fps=12, on_frame=None):
     ax.set_ylabel("y")
     ax.set_title(f"rendered {'column ' if column else ''}density, N = {snaps[0].n}")
     stamp = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", family="monospace", color="white")
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
-    try:
-        with writer_cls(fps=fps).saving(fig, str(tmp), dpi=90) as writer:
-            for k, (snap, image) in enumerate(zip(snaps, images)):
-                shown.set_data(image)
-                stamp.set_text(f"t = {snap.time:8.3f}")
-                writer.grab_frame()
-                if on_frame is not None:
-                    on_frame(len(snaps) + k + 1, 2 * len(snaps))
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+
+    def draw(k):
+        shown.set_data(images[k])
+        stamp.set_text(f"t = {snaps[k].time:8.3f}")
+
+    encoded = None if on_frame is None else (lambda k: on_frame(len(snaps) + k, 2 * len(snaps)))
+    return encode(fig, path, writer_cls, fps, draw, len(snaps), encoded)

@@ -13,14 +13,15 @@ def invoke(*args):
 
 
 def test_plot_dir_draws_the_diagnostics_over_time(short_run, tmp_path):
-    from sphsim.figures import diagnostics_figure, read_diagnostics_csv
+    from sphsim.diagnostics import read_diagnostics
+    from sphsim.figures import diagnostics_figure
 
     _, summary = short_run
     folder = summary["snapshots"][0].parent
     result = invoke("plot", folder, "-o", tmp_path / "d.png")
     assert result.exit_code == 0, result.output
     assert (tmp_path / "d.png").stat().st_size > 0
-    d = read_diagnostics_csv(folder)
+    d = read_diagnostics(folder)
     fig = diagnostics_figure(folder)
     energy, drift, momentum, step = fig.axes
     assert [line.get_label() for line in energy.lines] == ["kinetic", "internal", "potential", "total"]
