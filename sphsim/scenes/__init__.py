@@ -59,36 +59,36 @@ def load_scene(name_or_path, overrides=None):
     return config.load_scene(path, list(overrides or ()))
 
 
-# Values a run stores in place of 'auto', and the key that keeps the rule they came from.
-_RULES = {"toy_gravity.lambda": "toy_gravity.lambda_rule", "kernel.h": "kernel.h_rule"}
+# Values a run stores resolved, and the key that keeps the rule they came from.
+_RULES = {"toy_gravity.lambda": "toy_gravity.lambda_rule", "kernel.h": "kernel.h_rule",
+          "kernel.neighbours": "kernel.neighbours_rule"}
 
 
 def scene_from_parameters(parameters):
     """The Scene a snapshot's stored parameters (the resolved scene, sphsim.io) describe."""
-    from sphsim.config import AUTO, dotted_keys, scene_from_dict
+    from sphsim.config import UNSET, dotted_keys, scene_from_dict
 
     known, data = set(dotted_keys()), {}
     for key, value in parameters.items():
         if key in known:
-            if parameters.get(_RULES.get(key)) == AUTO:
-                value = AUTO
             *parents, leaf = key.split(".")
             node = data
             for part in parents:
                 node = node.setdefault(part, {})
-            node[leaf] = value
-    _neighbours_rule(parameters, data)
+            node[leaf] = _as_given(parameters.get(_RULES.get(key)), value)
+    if parameters.get("kernel.neighbours_rule", UNSET) != UNSET:
+        data.get("variable_h", {}).pop("eta", None)   # the count set it; giving both is refused
     return scene_from_dict(data)
 
 
-def _neighbours_rule(parameters, data):
-    """kernel.neighbours as the scene gave it (its stored value is the count resolved), and no
-    variable_h.eta where the count set it (giving both is refused)."""
+def _as_given(rule, value):
+    """What the scene gave for a key stored as `value`, resolved from `rule` ('auto', 'none', a
+    number as text, or another key's name; None where the key has no rule)."""
     from sphsim.config import AUTO, UNSET
 
-    rule = parameters.get("kernel.neighbours_rule")
-    if rule is None:
-        return
-    data.setdefault("kernel", {})["neighbours"] = rule if rule in (AUTO, UNSET) else float(rule)
-    if rule != UNSET:
-        data.get("variable_h", {}).pop("eta", None)
+    if rule in (AUTO, UNSET):
+        return rule
+    try:
+        return float(rule)
+    except (TypeError, ValueError):
+        return value
