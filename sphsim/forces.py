@@ -1,8 +1,6 @@
 """Forces: density, equation of state and accelerations with exactly the scene's effects."""
 from time import perf_counter
 
-import numpy as np
-
 from sphsim import kernels, physics
 from sphsim.scheme import load_scheme_module, term_effects
 from sphsim.smoothing import scheme_module
@@ -60,15 +58,14 @@ class Forces:
         return S
 
     def carried(self):
-        """{name: array} the run carries beyond the state, in its order (adaptive smoothing:
-        dh/dt, from which the next step predicts h): stored in snapshots for a bitwise resume."""
-        dhdt = getattr(self.smoothing, "dhdt", None)
-        return {} if dhdt is None else {"dhdt": dhdt}
+        """{name: array} the run carries beyond the state, in its order (the smoothing scheme's:
+        adaptive h's dh/dt, from which the next step predicts h): stored in snapshots, so a
+        resumed run is bitwise the uninterrupted one."""
+        return self.smoothing.carried()
 
     def restore(self, carried):
         """Take back what carried() gave, read from a snapshot (absent keys are left alone)."""
-        if "dhdt" in carried and hasattr(self.smoothing, "dhdt"):
-            self.smoothing.dhdt = np.array(carried["dhdt"], dtype=np.float64)
+        self.smoothing.restore(carried)
 
     @property
     def smoothing_report(self):

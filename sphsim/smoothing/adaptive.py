@@ -151,6 +151,14 @@ class Smoothing:
         self.iterations = dict(evaluations=0, particles=0, passes=0)   # totals, for benchmarks
         self.predict = True   # start from the continuity equation's h (False: from the last h)
 
+    def carried(self):
+        """dh/dt of the last evaluation (in its state's order): the next step's h prediction."""
+        return {} if self.dhdt is None else {"dhdt": self.dhdt}
+
+    def restore(self, carried):
+        if "dhdt" in carried:
+            self.dhdt = np.array(carried["dhdt"], dtype=np.float64)
+
     def density(self, module, S, overwritten, dt=None):
         p = self.params
         t0 = perf_counter()

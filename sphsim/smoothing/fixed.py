@@ -51,6 +51,13 @@ class Smoothing:
         self.timings = dict(neighbours=0.0, density=0.0)
         self.last_cells = None
 
+    def carried(self):
+        """Nothing beyond the state: one h for all, found from the scene."""
+        return {}
+
+    def restore(self, carried):
+        pass
+
     def density(self, module, S, overwritten, dt=None):
         t0 = perf_counter()
         cells = build_cells(S.x, self.dim, self.cut * CELL_MARGIN)
