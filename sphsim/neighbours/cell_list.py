@@ -51,8 +51,7 @@ def build_cells(x, dim, cell_size):
         keys = _dense_keys(x, lo, inv_size, shape, dim)
         # The grid's one counter per cell is allocated here, in NumPy, where it can be measured.
         start = np.zeros(extent[0] * extent[1] * extent[2] + 1, dtype=np.int64)
-        order, cell_of, cell_coords = _dense_cells(keys, shape, start, dim)
-        rows = _dense_rows(_row_keys(cell_coords, shape, dim), start)
+        order, cell_of, rows = _dense_cells(keys, shape, start, dim)
         return Cells(order=order, cell_of=cell_of, rows=rows)
     coords = _floor_coords(x[:dim], lo, inv_size)
     if n_grid >= _KEY_LIMIT:
@@ -89,12 +88,22 @@ def _checked_bounds(x, cell_size):
 @jit
 def _bounds(x):
     """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max; serial:
-    numba's parallel min reduction drops NaN)."""
+    numba's parallel min reduction drops NaN). Plain loops: numba compiling np.min and np.max
+    took 0.7 s of a cold start."""
     lo = np.empty(x.shape[0])
     hi = np.empty(x.shape[0])
     for k in range(x.shape[0]):
-        lo[k] = np.min(x[k])
-        hi[k] = np.max(x[k])
+        a = x[k, 0] if x.shape[1] else np.nan
+        b = a
+        for i in range(x.shape[1]):
+            v = x[k, i]
+            if v != v:
+                a = b = v
+                break
+            a = v if v < a else a
+            b = v if v > b else b
+        lo[k] = a
+        hi[k] = b
     return lo, hi
 
 
@@ -137,8 +146,10 @@ def _keys(coords, extent):
 
 @jit
 def _dense_cells(keys, extent, start, dim):
-    """Counting sort by key: (order, cell index of each sorted particle, occupied cells'
-    coordinates (3, n_cells)); start (n_keys + 1 zeros) becomes each key's start offset."""
+    """Counting sort by key, then each occupied cell's 3^(d-1) neighbour rows along x as particle
+    ranges, O(1) each through the start offsets: (order, cell index of each sorted particle,
+    rows (n_cells, 3^(d-1), 2)). start (n_keys + 1 zeros) becomes each key's start offset.
+    One function, not three: each compiled function costs a cold start ~0.5 s on its own."""
     n, n_keys = keys.shape[0], start.shape[0] - 1
     for i in range(n):
         start[keys[i] + 1] += 1
@@ -153,33 +164,28 @@ def _dense_cells(keys, extent, start, dim):
     for k in range(n_keys):
         if start[k + 1] > start[k]:
             n_cells += 1
-    cell_coords = np.zeros((3, n_cells), dtype=np.int64)
+    nx, ny, nz = extent[0], extent[1], extent[2]
+    dy_max = 1 if dim > 1 else 0
+    dz_max = 1 if dim > 2 else 0
+    rows = np.zeros((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
     cell_of = np.empty(n, dtype=np.int64)
     c = 0
-    nx, ny = extent[0], extent[1]
     for k in range(n_keys):
         if start[k + 1] > start[k]:
-            cell_coords[0, c] = k % nx
-            if dim > 1:
-                cell_coords[1, c] = (k // nx) % ny
-            if dim > 2:
-                cell_coords[2, c] = k // (nx * ny)
+            cx, cy, cz = k % nx, (k // nx) % ny, k // (nx * ny)
+            r = 0
+            for dz in range(-dz_max, dz_max + 1):
+                for dy in range(-dy_max, dy_max + 1):
+                    yy, zz = cy + dy, cz + dz
+                    if 0 <= yy < ny and 0 <= zz < nz:
+                        base = nx * (yy + ny * zz)
+                        rows[c, r, 0] = start[base + max(cx - 1, 0)]
+                        rows[c, r, 1] = start[base + min(cx + 1, nx - 1) + 1]
+                    r += 1
             for s in range(start[k], start[k + 1]):
                 cell_of[s] = c
             c += 1
-    return order, cell_of, cell_coords
-
-
-@jit
-def _dense_rows(key_rows, start):
-    """Particle ranges of key ranges on the dense grid: O(1) each through the start offsets."""
-    rows = np.zeros_like(key_rows)
-    for c in range(key_rows.shape[0]):
-        for r in range(key_rows.shape[1]):
-            if key_rows[c, r, 0] >= 0:
-                rows[c, r, 0] = start[key_rows[c, r, 0]]
-                rows[c, r, 1] = start[key_rows[c, r, 1] + 1]
-    return rows
+    return order, cell_of, rows
 
 
 @jit
