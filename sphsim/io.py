@@ -159,12 +159,11 @@ def write_snapshot(path, S, time, step, dim, parameters, schedule=None, extra=No
 def _file_image(S, time, step, dim, parameters, schedule, extra):
     """The bytes of the snapshot file, built with HDF5's in-memory driver."""
     with h5py.File(f"snapshot-{id(S)}", "w", driver="core", backing_store=False) as f:
-        _write_header(f, S, time, step, dim)
-        for key, value in (schedule or {}).items():
-            f["Header"].attrs[f"sphsim_{key}"] = value
-        gas = f.create_group("PartType0")
         kernel, support = kernel_support(parameters)
-        f["Header"].attrs[KERNEL_ATTR], f["Header"].attrs[SUPPORT_ATTR] = kernel, support
+        header = _header_attrs(S, time, step, dim)
+        header.update({f"sphsim_{key}": value for key, value in (schedule or {}).items()})
+        header[KERNEL_ATTR], header[SUPPORT_ATTR] = kernel, support
+        gas = f.create_group("PartType0")
         for name, (attr, vector) in FIELDS.items():
             arr = getattr(S, attr) * support if attr == "h" else getattr(S, attr)
             gas.create_dataset(name, data=np.ascontiguousarray(arr.T) if vector else arr, fletcher32=True)
@@ -174,20 +173,17 @@ def _file_image(S, time, step, dim, parameters, schedule, extra):
         for name, attr in EXTRA_FIELDS.items():
             if attr in extra:
                 gas.create_dataset(name, data=extra[attr], fletcher32=True)
-        params = f.create_group("Parameters")
-        for key, value in parameters.items():
-            params.attrs[key] = _attr_value(value)
-        integrity.seal(f)
+        integrity.seal(f, {"Header": header,
+                           "Parameters": {key: _attr_value(value) for key, value in parameters.items()}})
         f.flush()
         return f.id.get_file_image()
 
 
-def _write_header(f, S, time, step, dim):
+def _header_attrs(S, time, step, dim):
     n = S.m.shape[0]
     counts = np.array([n, 0, 0, 0, 0, 0], dtype=np.uint32)
     extent = float(np.abs(S.x).max()) if n else 1.0
-    header = f.create_group("Header")
-    attrs = dict(
+    return dict(
         Time=float(time), Dimension=int(dim), Step=int(step),
         NumPart_ThisFile=counts, NumPart_Total=counts,
         NumPart_Total_HighWord=np.zeros(6, dtype=np.uint32),
@@ -197,8 +193,6 @@ def _write_header(f, S, time, step, dim):
         Flag_Sfr=0, Flag_Cooling=0, Flag_Feedback=0, Flag_StellarAge=0, Flag_Metals=0,
         Flag_DoublePrecision=1,
     )
-    for key, value in attrs.items():
-        header.attrs[key] = value
 
 
 def _attr_value(value):
