@@ -6,12 +6,16 @@ instead of a per-division branch in the hot loops.
 
 Two decorators:
 - ``jit``: loop drivers and other entry points, ``cache=True``: compiled once per machine,
-  loaded in milliseconds afterwards.
+  loaded in milliseconds afterwards. ``jit(parallel=True)`` gives a `Twins`: the parallel
+  function and a serial one from the same source, the serial one run whenever numba has one
+  thread.
 - ``jit_term``: kernels and physics terms. They are compiled into (and cached with) the
   drivers that call them, so they keep no cache of their own: a cache index of their own would
   pickle their NamedTuple parameter types, and a later edit of those types would make numba
   crash loading the stale index instead of recompiling.
 """
+import types
+
 import numba
 
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
@@ -24,14 +28,60 @@ def _decorator(fn, **options):
     return numba.njit(**options)(fn)
 
 
-def jit(fn=None, *, parallel=False):
+def jit(fn=None, *, parallel=False, twins=True):
     """numba.njit with the project's options and the on-disk cache; @jit or @jit(parallel=True).
-    Compiled through sphsim.compile, so even the first process runs the code from the cache."""
+    Compiled through sphsim.compile, so even the first process runs the code from the cache.
+    twins=False: a parallel function with no serial twin (see Twins: where the two differ in bits)."""
     from sphsim.compile import install
 
-    if fn is None:
-        return lambda f: install(_decorator(f, cache=True, parallel=parallel))
-    return install(_decorator(fn, cache=True, parallel=parallel))
+    def wrap(f):
+        if parallel and twins:
+            return Twins(f)
+        return install(_decorator(f, cache=True, parallel=parallel))
+    return wrap if fn is None else wrap(fn)
+
+
+class Twins:
+    """A prange loop compiled twice: `parallel` (numba's parfor lowering) and `serial` (prange
+    read as range), each cached under its own name (qualname + ".parallel" / ".serial").
+
+    Why: parfor lowering is most of a cold start's compile time (collapse scene, in-process,
+    empty caches: 17.2 s of compiling with parallel=True against 7.4 s without), and at one
+    thread the parallel code is the same arithmetic behind a thread-pool launch. Runs below
+    sphsim.threads.SERIAL_BELOW particles use one thread, so a first small run compiles only
+    the serial twins. The per-element arithmetic is the same, so one and two threads give the
+    same bits (tests/test_collapse.py, test_hard_cases.py and test_smoothing.py compare them).
+
+    Not for the force loop: with fastmath's reassoc, LLVM re-associates its pair sums
+    differently in the two (accelerations by 1e-15; without reassoc they agree, but the loop is
+    10-14% slower at N = 2e4 and 2e5, 2D), so the generated accelerations driver has one parallel
+    version (jit(parallel=True, twins=False))."""
+
+    def __init__(self, fn):
+        from sphsim.compile import install
+
+        self.py_func = fn
+        self.__name__, self.__qualname__, self.__doc__ = fn.__name__, fn.__qualname__, fn.__doc__
+        self.__module__ = fn.__module__
+        self.parallel = install(_decorator(_renamed(fn, "parallel"), cache=True, parallel=True))
+        self.serial = install(_decorator(_renamed(fn, "serial"), cache=True, parallel=False))
+
+    def pick(self):
+        """The twin for the calling thread's numba thread count."""
+        return self.serial if numba.get_num_threads() == 1 else self.parallel
+
+    def __call__(self, *args):
+        return self.pick()(*args)
+
+
+def _renamed(fn, suffix):
+    """A copy of fn whose qualname ends in .suffix (numba names its cache files by qualname;
+    sphsim.compile's servers find the twin by walking the qualname: module.fn.suffix)."""
+    twin = types.FunctionType(fn.__code__, fn.__globals__, fn.__name__, fn.__defaults__, fn.__closure__)
+    twin.__qualname__ = f"{fn.__qualname__}.{suffix}"
+    twin.__module__ = fn.__module__
+    twin.__doc__ = fn.__doc__
+    return twin
 
 
 def jit_term(fn):

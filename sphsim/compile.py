@@ -79,13 +79,17 @@ def _share(requests, pool):
         server.receive()
 
 
-# CPU seconds to compile, measured on the collapse scene (2D, numba 0.68.1): only used to share
-# the work between servers, so a function not named here just gets the typical helper's time.
-_COMPILE_SECONDS = {"accelerations": 2.3, "_bounds": 1.0, "equation_of_state": 0.8, "density": 0.6}
+# Relative compile cost of serial twins, measured on the collapse scene (2D, numba 0.68.1, CPU
+# seconds on a slow day): only used to share the work between servers, so a function not named
+# here gets the typical helper's. Parfor lowering makes a parallel twin about 2.5x dearer.
+_COMPILE_SECONDS = {"accelerations": 2.0, "_dense_cells": 1.0, "_row_keys": 0.7, "equation_of_state": 0.7,
+                    "density": 0.6}
+_PARALLEL_COST = 2.5
 
 
 def _weight(request):
-    return _COMPILE_SECONDS.get(request[2], 0.4)
+    name, _, twin = request[2].partition(".")
+    return _COMPILE_SECONDS.get(name, 0.4) * (_PARALLEL_COST if twin == "parallel" else 1.0)
 
 
 def _request(job):
@@ -154,9 +158,11 @@ def warm_up(scene, servers=2):
     cache lacks. An optimisation only: whatever it misses compiles on first call as usual."""
     if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
         return
-    from sphsim.neighbours import cell_list
+    from sphsim.neighbours import cell_list, tree
 
-    cold = not _indexed(cell_list)
+    # A machine that has never cached any of sphsim's neighbour search (not a scene it has not
+    # run yet: that waits for the sketch, so a warm run never starts servers it does not use).
+    cold = not (_indexed(cell_list, every=False) or _indexed(tree, every=False))
     if cold:
         with _lock:
             _pool(servers)   # a cold machine: start the servers now, they import while we look
@@ -171,12 +177,16 @@ def warm_up(scene, servers=2):
         compile_elsewhere(jobs, servers=min(servers, os.cpu_count() or 1))
 
 
-def _indexed(module):
-    """Whether every cached dispatcher of `module` has an index in numba's cache."""
+def _indexed(module, every=True):
+    """Whether every (or, every=False, any) cached dispatcher of `module` has an index in
+    numba's cache, for the thread count now set (sphsim._jit.Twins)."""
     from numba.core.registry import CPUDispatcher
 
-    found = [obj for obj in vars(module).values() if isinstance(obj, CPUDispatcher) and "compile" in vars(obj)]
-    return all(os.path.exists(d._cache._cache_file._index_path) for d in found)
+    from sphsim._jit import Twins
+
+    found = [obj.pick() if isinstance(obj, Twins) else obj for obj in vars(module).values()]
+    found = [obj for obj in found if isinstance(obj, CPUDispatcher) and "compile" in vars(obj)]
+    return (all if every else any)(os.path.exists(d._cache._cache_file._index_path) for d in found)
 
 
 def _sketch(scene, n=8):
@@ -221,15 +231,23 @@ class _python_mode:
     def __enter__(self):
         from numba.core.registry import CPUDispatcher
 
+        from sphsim._jit import Twins
+
         for module in [m for name, m in sys.modules.items() if name.startswith("sphsim")]:
             for name, obj in list(vars(module).items()):
-                if isinstance(obj, CPUDispatcher):
+                if isinstance(obj, Twins):
                     self.saved.append((module, name, obj))
-                    setattr(module, name, self._recorder(obj) if "compile" in vars(obj) else obj.py_func)
+                    setattr(module, name, self._recorder(obj.pick))
+                elif isinstance(obj, CPUDispatcher):
+                    self.saved.append((module, name, obj))
+                    setattr(module, name, self._recorder(lambda d=obj: d) if "compile" in vars(obj) else obj.py_func)
         return self
 
-    def _recorder(self, dispatcher):
+    def _recorder(self, pick):
+        """A stand-in that records the argument types of the dispatcher pick() gives at call time
+        (a Twins' twin follows the thread count then) and runs its Python original."""
         def call(*args):
+            dispatcher = pick()
             types_ = tuple(dispatcher.typeof_pyval(a) for a in args)
             self.calls.setdefault((id(dispatcher), types_), (dispatcher, types_))
             return dispatcher.py_func(*args)

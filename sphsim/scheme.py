@@ -53,7 +53,7 @@ def equation_of_state(S, prm):
 '''
 
 _ACCELERATIONS = '''
-@jit(parallel=True)
+@jit(parallel=True, twins=False)
 def accelerations(S, group_of, first, ranges, {args}{prm_args}):
     """dv/dt, du/dt and signal speed of every particle from the scene's terms (gather form)."""
     x = S.x

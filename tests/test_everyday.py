@@ -16,10 +16,27 @@ from conftest import CONFIGS
 SHORT = ["--set", "time.t_end=2", "--set", "output.every=1"]
 
 
+# `sphsim run ...` in a process that prints, last, how many compile servers it started.
+_COUNTING_SERVERS = """
+import sys, sphsim.compile as c
+started = []
+init = c._Server.__init__
+c._Server.__init__ = lambda self: (started.append(1), init(self))[1]
+sys.argv = ["sphsim"] + sys.argv[1:]
+try:
+    from sphsim.cli import main
+    main()
+finally:
+    print("servers started:", len(started))
+"""
+
+
 def _run(out, env):
-    cmd = [sys.executable, "-m", "sphsim.cli", "run", "collapse", *SHORT, "-o", str(out), "--no-plot", "--overwrite"]
-    subprocess.run(cmd, env=env, check=True, capture_output=True)
-    return {p.name: p.read_bytes() for p in sorted(out.glob("snapshot_*.h5"))}
+    cmd = [sys.executable, "-c", _COUNTING_SERVERS, "run", "collapse", *SHORT, "-o", str(out), "--no-plot", "--overwrite"]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    servers = done.stdout.splitlines()[-1]
+    assert done.returncode == 0, done.stderr
+    return {p.name: p.read_bytes() for p in sorted(out.glob("snapshot_*.h5"))}, servers
 
 
 def test_first_run_on_a_machine_is_bitwise_the_second(tmp_path):
@@ -27,9 +44,12 @@ def test_first_run_on_a_machine_is_bitwise_the_second(tmp_path):
     from the cache; the snapshot files agree byte for byte (numba alone: accelerations differ)."""
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), SPHSIM_CACHE_DIR=str(tmp_path / "sphsim"))
     env.pop("SPHSIM_COMPILE", None)
-    first = _run(tmp_path / "out", env)   # the same folder: output.dir is in every snapshot
-    second = _run(tmp_path / "out", env)
+    first, first_servers = _run(tmp_path / "out", env)   # the same folder: output.dir is in every snapshot
+    second, second_servers = _run(tmp_path / "out", env)
     assert len(first) == 3 and first == second
+    # The first compiled in servers; the second, with everything cached, started none (a warm
+    # run that started two anyway paid ~1 s of CPU for their numba imports).
+    assert first_servers == "servers started: 2" and second_servers == "servers started: 0"
 
 
 def test_importing_sphsim_makes_openmp_wait_passively_unless_told_otherwise():

@@ -17,7 +17,7 @@ from sphsim.config import scene_from_dict
 from sphsim.simulation import Simulation
 sim = Simulation(scene_from_dict({"effects": %s, "particles": {"n": 50}}))
 sim.advance()
-loops = [sim.forces.module.density, sim.forces.module.accelerations]
+loops = [sim.forces.module.density.pick(), sim.forces.module.accelerations]   # density has twins (sphsim._jit.Twins)
 print(json.dumps({
     "effect_modules": sorted(m for m in sys.modules if m.startswith("sphsim.physics.")),
     "hits": sum(sum(f.stats.cache_hits.values()) for f in loops),
