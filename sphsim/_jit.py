@@ -28,16 +28,13 @@ def _decorator(fn, **options):
     return numba.njit(**options)(fn)
 
 
-def jit(fn=None, *, parallel=False, twins=True):
+def jit(fn=None, *, parallel=False):
     """numba.njit with the project's options and the on-disk cache; @jit or @jit(parallel=True).
-    Compiled through sphsim.compile, so even the first process runs the code from the cache.
-    twins=False: a parallel function with no serial twin (see Twins: where the two differ in bits)."""
+    Compiled through sphsim.compile, so even the first process runs the code from the cache."""
     from sphsim.compile import install
 
     def wrap(f):
-        if parallel and twins:
-            return Twins(f)
-        return install(_decorator(f, cache=True, parallel=parallel))
+        return Twins(f) if parallel else install(_decorator(f, cache=True))
     return wrap if fn is None else wrap(fn)
 
 
@@ -52,10 +49,9 @@ class Twins:
     the serial twins. The per-element arithmetic is the same, so one and two threads give the
     same bits (tests/test_collapse.py, test_hard_cases.py and test_smoothing.py compare them).
 
-    Not for the force loop: with fastmath's reassoc, LLVM re-associates its pair sums
-    differently in the two (accelerations by 1e-15; without reassoc they agree, but the loop is
-    10-14% slower at N = 2e4 and 2e5, 2D), so the generated accelerations driver has one parallel
-    version (jit(parallel=True, twins=False))."""
+    A loop body that LLVM may re-associate (fastmath reassoc) differently in the two contexts
+    goes into a function of its own that both call, as the force loop does (sphsim.scheme.BLOCK):
+    written inline there, its pair sums differed between the twins by 1e-15."""
 
     def __init__(self, fn):
         from sphsim.compile import install

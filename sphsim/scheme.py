@@ -31,7 +31,7 @@ from math import inf, sqrt
 from numba import prange
 from numpy import uint64
 
-from sphsim._jit import jit
+from sphsim._jit import jit, jit_term
 {imports}
 '''
 
@@ -53,15 +53,15 @@ def equation_of_state(S, prm):
 '''
 
 _ACCELERATIONS = '''
-@jit(parallel=True, twins=False)
-def accelerations(S, group_of, first, ranges, {args}{prm_args}):
-    """dv/dt, du/dt and signal speed of every particle from the scene's terms (gather form)."""
+@jit_term
+def accelerations_rows(lo, hi, S, group_of, first, ranges, {args}{prm_args}):
+    """dv/dt, du/dt and signal speed of particles lo..hi-1 from the scene's terms (gather form)."""
     x = S.x
     a = S.a
     dudt = S.dudt
     vsig = S.vsig
 {setup}
-    for i in prange(x.shape[1]):
+    for i in range(lo, hi):
         a0 = 0.0
         a1 = 0.0
         a2 = 0.0
@@ -74,7 +74,22 @@ def accelerations(S, group_of, first, ranges, {args}{prm_args}):
         dudt[i] = du
         vsig[i] = vs
 {finish}
+
+
+@jit(parallel=True)
+def accelerations(S, group_of, first, ranges, {args}{prm_args}):
+    """accelerations_rows over blocks of {block} particles (see sphsim.scheme.BLOCK)."""
+    n = S.x.shape[1]
+    for b in prange((n + {block} - 1) // {block}):
+        accelerations_rows(b * {block}, min(n, (b + 1) * {block}), S, group_of, first, ranges, {args}{prm_args})
 '''
+
+# The force loop's particles go in blocks, each through one compiled function, accelerations_rows:
+# written inline in the prange loop, LLVM re-associated its pair sums (fastmath reassoc) one way
+# in the parallel code and another in its serial twin (sphsim._jit.Twins), accelerations by
+# 1e-15; through a function of their own both run the same machine code, so one and two threads
+# agree bitwise, and the parfor lowering sees a call instead of the whole loop (cheaper to compile).
+BLOCK = 64
 
 # j runs over unsigned indices: numba then skips its negative-index wraparound check, which
 # otherwise blocks vectorisation of the pair loops (measured 1.65x on the density loop).
@@ -133,7 +148,7 @@ def _accelerations_source(dim, terms, eos_name, pieces):
         pair_block = "\n".join(filter(None, [traversal.xi(8), _indent(pieces["per_i"], 8),
                                               traversal.pairs(body, 8)])) + "\n"
         finish = pieces["finish"]
-    return _ACCELERATIONS.format(args=pieces["args"], prm_args=prm_args, setup=_indent(pieces["setup"], 4),
+    return _ACCELERATIONS.format(args=pieces["args"], prm_args=prm_args, setup=_indent(pieces["setup"], 4), block=BLOCK,
                                  pair_block=pair_block, particle_block=_indent("\n".join(particle_calls), 8),
                                  vs_start="S.cs[i]" if eos_name is not None else "0.0",
                                  finish=_indent(finish, 8))

@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from sphsim.scheme import generate_source
 from sphsim.simulation import Simulation
@@ -17,7 +18,7 @@ from sphsim.config import scene_from_dict
 from sphsim.simulation import Simulation
 sim = Simulation(scene_from_dict({"effects": %s, "particles": {"n": 50}}))
 sim.advance()
-loops = [sim.forces.module.density.pick(), sim.forces.module.accelerations]   # density has twins (sphsim._jit.Twins)
+loops = [sim.forces.module.density.pick(), sim.forces.module.accelerations.pick()]   # sphsim._jit.Twins
 print(json.dumps({
     "effect_modules": sorted(m for m in sys.modules if m.startswith("sphsim.physics.")),
     "hits": sum(sum(f.stats.cache_hits.values()) for f in loops),
@@ -67,3 +68,63 @@ def test_a_scene_without_damping_computes_no_damping():
     # The only difference is -nu v = -1.0 along x.
     np.testing.assert_allclose(diff[0], -1.0, rtol=1e-12)
     np.testing.assert_allclose(diff[1], 0.0, atol=1e-12)
+
+
+
+def _copied(args):
+    """The arguments with every array (and every array of a state) copied."""
+    out = []
+    for arg in args:
+        if isinstance(arg, np.ndarray):
+            arg = arg.copy()
+        elif isinstance(arg, tuple) and hasattr(arg, "_fields") and all(isinstance(a, np.ndarray) for a in arg):
+            arg = type(arg)(*[a.copy() for a in arg])
+        out.append(arg)
+    return out
+
+
+def _arrays(args):
+    for arg in args:
+        if isinstance(arg, np.ndarray):
+            yield arg
+        elif isinstance(arg, tuple) and hasattr(arg, "_fields"):
+            yield from (a for a in arg if isinstance(a, np.ndarray))
+
+
+@pytest.mark.parametrize("dim, effects", [
+    (1, ["pressure", "viscosity"]),
+    (2, ["damping", "pressure", "toy_gravity"]),
+    (3, ["pressure", "toy_gravity"]),
+    (2, ["damping", "pressure", "toy_gravity", "variable_h"]),
+    (3, ["pressure", "viscosity", "variable_h"]),
+])
+def test_serial_and_parallel_twins_of_every_driver_give_the_same_bits(dim, effects):
+    """One thread runs the serial twins (sphsim._jit.Twins), two the parallel ones: each driver's
+    twins, called on the same arguments, must write the same bits (the force loop written inline
+    in its prange loop differed by 1e-15 in 558 of 800 accelerations)."""
+    sim = Simulation(scene(dim=dim, effects=effects, particles={"n": 400}, time={"dt": "auto"}))
+    for _ in range(3):
+        sim.advance()
+    module, calls = sim.forces.module, {}
+    drivers = {name: getattr(module, name) for name in ("density", "equation_of_state", "accelerations")}
+
+    def recorder(name):
+        def call(*args):
+            calls.setdefault(name, _copied(args))
+            return drivers[name](*args)
+        return call
+
+    try:
+        for name in drivers:
+            setattr(module, name, recorder(name))
+        sim.advance()
+    finally:
+        for name, twins in drivers.items():
+            setattr(module, name, twins)
+    assert set(calls) == set(drivers)
+    for name, args in calls.items():
+        serial, parallel = _copied(args), _copied(args)
+        drivers[name].serial(*serial)
+        drivers[name].parallel(*parallel)
+        for a, b in zip(_arrays(serial), _arrays(parallel)):
+            assert np.array_equal(a, b, equal_nan=True), name
