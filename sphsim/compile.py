@@ -8,10 +8,11 @@ dispatcher (sphsim._jit.jit) itself: on a cache miss it asks a compile server, a
 that compiles and writes numba's cache, then loads the result from the cache like any later
 process. The first run on a machine executes the same machine code as every run after it.
 
-Sooner: compiling is nearly all of a cold first run (collapse scene: ~7 s of CPU in eleven
-dispatchers). `warm_up(scene)` finds every signature one force evaluation needs by running it
-on a few particles with the jitted functions swapped for their Python originals (milliseconds),
-then has two servers compile them at once.
+Sooner: compiling is most of a cold first run (collapse scene, one thread: eight dispatchers,
+all serial twins, sphsim._jit.Twins). `warm_up(scene)` finds every signature one force
+evaluation needs by running it on a few particles with the jitted functions swapped for their
+Python originals (milliseconds), then has two servers compile them at once while this process
+readies numba to load them.
 
 SPHSIM_COMPILE=inprocess turns all of this off (numba's own behaviour).
 """
@@ -75,15 +76,24 @@ def _share(requests, pool):
         loads[n] += weight
     for server, share in zip(pool, shares):
         server.send(share)
+    _ready_to_load()
     for server in pool:
         server.receive()
 
 
-# Relative compile cost of serial twins, measured on the collapse scene (2D, numba 0.68.1, CPU
-# seconds on a slow day): only used to share the work between servers, so a function not named
-# here gets the typical helper's. Parfor lowering makes a parallel twin about 2.5x dearer.
-_COMPILE_SECONDS = {"accelerations": 2.0, "_dense_cells": 1.0, "_row_keys": 0.7, "equation_of_state": 0.7,
-                    "density": 0.6}
+def _ready_to_load():
+    """What loading from the cache will need anyway, done while the servers compile: numba's
+    target context loads its registries (~0.7 s of imports) before it can load any code."""
+    from numba.core.registry import cpu_target
+
+    cpu_target.target_context.refresh()
+
+
+# Relative compile cost of serial twins, measured in the servers on the collapse scene (2D, numba
+# 0.68.1, seconds on a slow day): only used to share the work between servers, so a function not
+# named here gets the typical helper's. Parfor lowering makes a parallel twin about 2.5x dearer.
+_COMPILE_SECONDS = {"accelerations": 2.2, "_dense_cells": 1.9, "density": 1.0, "equation_of_state": 1.0,
+                    "_bounds": 0.8, "_gather_carried": 0.5, "_dense_keys": 0.5, "_gather_rows": 0.25}
 _PARALLEL_COST = 2.5
 
 
@@ -215,7 +225,7 @@ def _signatures(forces, state):
     try:
         with _python_mode(calls), np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            forces(state)
+            forces(state, follow=(np.zeros_like(state.v),))   # as the integrator calls it
     except Exception:   # stopped part way: what it found so far is still worth compiling
         pass
     return list(calls.values())
