@@ -130,20 +130,25 @@ def term_effects(effect_names):
 
 def _accelerations_source(dim, terms, eos_name, pieces):
     dx_args = ", ".join([f"dx{k}" for k in range(dim)] + ["0.0"] * (3 - dim))
-    pair_calls, particle_calls, prm_args = [], [], ""
+    pair_calls, particle_calls, prm_args, signals = [], [], "", False
     for n, mod in enumerate(terms):
         prm_args += f", prm{n}"
         if mod.STAGE == "pair":
             args = f"i, j, {dx_args}, w, {pieces['gradients']}, h, S, prm{n}"
             signal = _SIGNAL if getattr(mod, "SIGNAL_SPEED", False) else ""
+            signals = signals or bool(signal)
             pair_calls.append(_ACCUMULATE.format(fn=f"term{n}", args=args) + signal)
         else:
             particle_calls.append(_ACCUMULATE.format(fn=f"term{n}", args=f"i, S, prm{n}"))
     pair_block, finish = "", pieces.get("no_pairs", "")
     if pair_calls:
         body = pieces["body"] + "\n" + "\n".join(pair_calls)
-        if pieces["guard"]:   # outside both supports: nothing to add
-            body = f"if {pieces['guard']}:\n" + _indent("rij = sqrt(r2)\n" + body, 4)
+        # A pair outside every support adds exact zeros to the sums (the kernels are 0 there), so
+        # the loop evaluates every candidate and vectorises; but a signal speed (viscosity's
+        # approach speed) is not zero there, so with such a term the scheme's guard keeps the
+        # maximum to the pairs inside a support (fixed h's cells: within 3x3 cells, as always).
+        if pieces["guard"] and signals:
+            body = f"if {pieces['guard']}:\n" + _indent(body, 4)
         traversal = Traversal(dim)
         pair_block = "\n".join(filter(None, [traversal.xi(8), _indent(pieces["per_i"], 8),
                                               traversal.pairs(body, 8)])) + "\n"

@@ -4,7 +4,9 @@ A scheme module provides, for the generated drivers (sphsim/scheme.py):
   density_source(dim, traversal)  the source of `density(...)`, its pair loop built by traversal
   pair_source(dim)                {args, setup, per_i, body, finish, gradients, guard}: the
                                   accelerations driver's smoothing pieces; body computes
-                                  w, Fi, Fj (or F) and h for the pair, inside `guard` if given
+                                  w, Fi, Fj (or F) and h for the pair; `guard` (or None),
+                                  whether a pair is inside a support, is tested only where
+                                  a term keeps a signal speed (sphsim.scheme)
   OMEGA                           the factor P_rho2 carries (" * S.omega[i]" or "")
 and, at run time, a class `Smoothing(scene, derived, kernel_module)` with
   density(module, S, overwritten, dt) -> (S re-ordered with rho (and h, Omega) filled in,

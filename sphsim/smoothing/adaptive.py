@@ -65,12 +65,12 @@ def newton_update(h, lo, up, rho, drho_dh, rho_h, dim, tolerance, h_min, h_limit
 
 def density_source(dim, traversal):
     # Most candidates lie outside the support (the group's candidates cover its largest h, with
-    # room to grow): they are dropped on r^2 alone, before any square root or kernel.
-    body = (f"if r2 < reach2:\n"
-            f"    q = sqrt(r2) * hinv\n"
-            f"    w, g = kernel(q)\n"
-            f"    acc += m[j] * w\n"
-            f"    dacc += m[j] * ({dim}.0 * w + q * q * g)")
+    # room to grow), where the kernel is 0: evaluated anyway, with no branch the loop vectorises
+    # (measured on the settled 2D star, N = 1600, 1 thread: 1.5x faster than a test on r^2 first).
+    body = (f"q = sqrt(r2) * hinv\n"
+            f"w, g = kernel(q)\n"
+            f"acc += m[j] * w\n"
+            f"dacc += m[j] * ({dim}.0 * w + q * q * g)")
     hd = " * ".join(["hinv"] * dim)
     return f'''
 @jit(parallel=True)
@@ -97,7 +97,6 @@ def density(S, group_of, first, ranges, todo, hlim, sigma, support, eta, toleran
         while it < max_iterations:
             it += 1
             hinv = 1.0 / hi
-            reach2 = (support * hi) * (support * hi)
             acc = 0.0
             dacc = 0.0
 {traversal.pairs(body, 12)}
@@ -129,7 +128,7 @@ def pair_source(dim):
         "hi = hh[i]", "hi2 = hi * hi", "hinv = 1.0 / hi", f"wnorm = sigma * {hd}", "gnorm = wnorm * hinv * hinv",
         "drho = 0.0"])
     body = "\n".join([
-        "w, g = kernel(rij * hinv)", "w *= wnorm", "Fi = gnorm * g", "hjinv = 1.0 / hh[j]",
+        "rij = sqrt(r2)", "w, g = kernel(rij * hinv)", "w *= wnorm", "Fi = gnorm * g", "hjinv = 1.0 / hh[j]",
         "wj, gj = kernel(rij * hjinv)", f"Fj = sigma * {hjd} * hjinv * hjinv * gj",
         "h = 0.5 * (hi + hh[j])", f"drho += m[j] * Fi * ({dv})"])
     return dict(args="sigma, support, dhdt", setup="hh = S.h\nv = S.v\nm = S.m\nrho = S.rho\nomega = S.omega\nsupport2 = support * support",
