@@ -29,6 +29,7 @@ print(json.dumps({
 
 def probe(effects, cache_dir):
     env = dict(os.environ, SPHSIM_CACHE_DIR=str(cache_dir))
+    env.pop("NUMBA_CACHE_DIR", None)   # numba's cache of the scheme then lies beside it, in cache_dir
     out = subprocess.run([sys.executable, "-c", PROBE % json.dumps(effects)], env=env,
                          capture_output=True, text=True, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
