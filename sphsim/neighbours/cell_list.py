@@ -16,7 +16,7 @@ import numpy as np
 
 from numba import prange
 
-from sphsim._jit import jit
+from sphsim._jit import jit, jit_term
 from sphsim.neighbours import Ranges
 
 _KEY_LIMIT = 2**62
@@ -164,24 +164,17 @@ def _dense_cells(keys, extent, start, dim):
     for k in range(n_keys):
         if start[k + 1] > start[k]:
             n_cells += 1
-    nx, ny, nz = extent[0], extent[1], extent[2]
-    dy_max = 1 if dim > 1 else 0
-    dz_max = 1 if dim > 2 else 0
-    rows = np.zeros((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
+    nx, ny = extent[0], extent[1]
+    rows = np.empty((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
     cell_of = np.empty(n, dtype=np.int64)
     c = 0
     for k in range(n_keys):
         if start[k + 1] > start[k]:
-            cx, cy, cz = k % nx, (k // nx) % ny, k // (nx * ny)
-            r = 0
-            for dz in range(-dz_max, dz_max + 1):
-                for dy in range(-dy_max, dy_max + 1):
-                    yy, zz = cy + dy, cz + dz
-                    if 0 <= yy < ny and 0 <= zz < nz:
-                        base = nx * (yy + ny * zz)
-                        rows[c, r, 0] = start[base + max(cx - 1, 0)]
-                        rows[c, r, 1] = start[base + min(cx + 1, nx - 1) + 1]
-                    r += 1
+            _row_key_ranges(k % nx, (k // nx) % ny, k // (nx * ny), extent, dim, rows[c])
+            for r in range(rows.shape[1]):   # key ranges -> particle ranges (an empty row: 0, 0)
+                first, last = rows[c, r, 0], rows[c, r, 1]
+                rows[c, r, 0] = start[first] if first >= 0 else 0
+                rows[c, r, 1] = start[last + 1] if first >= 0 else 0
             for s in range(start[k], start[k + 1]):
                 cell_of[s] = c
             c += 1
@@ -193,23 +186,29 @@ def _row_keys(cell_coords, extent, dim):
     """For each cell, the inclusive key range [first, last] of each of its 3^(d-1) neighbour rows
     along x; a row outside the grid gets the empty range [-1, -2]."""
     n_cells = cell_coords.shape[1]
+    rows = np.empty((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
+    for c in range(n_cells):
+        _row_key_ranges(cell_coords[0, c], cell_coords[1, c], cell_coords[2, c], extent, dim, rows[c])
+    return rows
+
+
+@jit_term
+def _row_key_ranges(cx, cy, cz, extent, dim, out):
+    """The key ranges [first, last] of cell (cx, cy, cz)'s 3^(d-1) neighbour rows along x into
+    out (3^(d-1), 2); a row outside the grid gets [-1, -2]. Shared by both grids' row builders."""
     nx, ny, nz = extent[0], extent[1], extent[2]
     dy_max = 1 if dim > 1 else 0
     dz_max = 1 if dim > 2 else 0
-    rows = np.empty((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
-    for c in range(n_cells):
-        cx, cy, cz = cell_coords[0, c], cell_coords[1, c], cell_coords[2, c]
-        r = 0
-        for dz in range(-dz_max, dz_max + 1):
-            for dy in range(-dy_max, dy_max + 1):
-                yy, zz = cy + dy, cz + dz
-                rows[c, r, 0], rows[c, r, 1] = -1, -2
-                if 0 <= yy < ny and 0 <= zz < nz:
-                    base = nx * (yy + ny * zz)
-                    rows[c, r, 0] = base + max(cx - 1, 0)
-                    rows[c, r, 1] = base + min(cx + 1, nx - 1)
-                r += 1
-    return rows
+    r = 0
+    for dz in range(-dz_max, dz_max + 1):
+        for dy in range(-dy_max, dy_max + 1):
+            yy, zz = cy + dy, cz + dz
+            out[r, 0], out[r, 1] = -1, -2
+            if 0 <= yy < ny and 0 <= zz < nz:
+                base = nx * (yy + ny * zz)
+                out[r, 0] = base + max(cx - 1, 0)
+                out[r, 1] = base + min(cx + 1, nx - 1)
+            r += 1
 
 
 def neighbour_lists(cells, x, dim, cut):
