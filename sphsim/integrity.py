@@ -56,14 +56,10 @@ def seal(f, groups):
 
 
 def as_stored(value):
-    """An attribute value as h5py reads it back: numbers as numpy scalars, sequences as arrays."""
-    if isinstance(value, (bool, np.bool_)):
-        return np.bool_(value)
-    if isinstance(value, (int, np.integer)):
-        return np.int64(value) if isinstance(value, int) else value
-    if isinstance(value, (float, np.floating)):
-        return np.float64(value) if isinstance(value, float) else value
-    return value
+    """An attribute value as _canon sees it after h5py reads it back: a Python float comes back
+    as numpy.float64 (which _canon writes as a JSON number, a Python float as its repr); ints,
+    bools, strings and arrays canonicalise alike either way."""
+    return np.float64(value) if type(value) is float else value
 
 
 def verify_attributes(f):

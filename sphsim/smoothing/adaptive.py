@@ -74,7 +74,7 @@ def density_source(dim, traversal):
     hd = " * ".join(["hinv"] * dim)
     return f'''
 @jit(parallel=True)
-def density(S, group_of, first, ranges, todo, hlim, sigma, support, eta, tolerance, max_iterations,
+def density(S, group_of, first, ranges, todo, hlim, sigma, eta, tolerance, max_iterations,
             h_min, omega_floor, status, iterations):
     """h_i, rho_i = sum_j m_j W(|x_i - x_j|, h_i) and Omega_i for the particles in todo."""
     x = S.x
@@ -179,7 +179,7 @@ class Smoothing:
             ranges = candidate_ranges(tree, lim, self.support, dim=self.dim)
             hlim = lim[tree.leaves]
             t1 = perf_counter()
-            module.density(S, *ranges, todo, hlim, self.sigma, self.support, p.eta, p.tolerance,
+            module.density(S, *ranges, todo, hlim, self.sigma, p.eta, p.tolerance,
                            p.max_iterations, p.h_min, variable_h.OMEGA_FLOOR, status, iterations)
             t_density += perf_counter() - t1
             todo = todo[(status[todo] == AT_LIMIT) & (hlim[ranges.group_of[todo]] < p.h_max)]
