@@ -3,7 +3,10 @@
 Bad input exits with status 2 and one line naming what is wrong; a run that fails numerically
 exits with status 1 and keeps every snapshot it wrote.
 """
+import atexit
+import os
 import sys
+import threading
 from pathlib import Path
 
 import click
@@ -275,5 +278,25 @@ def info(snapshot):
         click.echo(f"  {key} = {snap.parameters[key]}")
 
 
+def entry():
+    """The `sphsim` command: main, then a prompt exit. An interpreter that has loaded numba takes
+    0.15-0.25 s to tear itself down (measured: a sixth of a cached collapse run), after every
+    file is closed and every exit handler has run; so once they have, the process just ends.
+    Where another Python thread still runs, it ends the usual way (which waits for it)."""
+    try:
+        main()
+    except SystemExit as stop:
+        code = stop.code
+    else:
+        code = 0
+    if not isinstance(code, (int, type(None))) or any(t.is_alive() and not t.daemon for t in
+                                                     threading.enumerate() if t is not threading.main_thread()):
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code or 0)
+
+
 if __name__ == "__main__":
-    main()
+    entry()

@@ -21,6 +21,7 @@ import importlib
 import importlib.util
 import os
 import pickle
+import signal
 import subprocess
 import sys
 import threading
@@ -139,6 +140,8 @@ class _Server:
                 pass   # the server died: the dispatcher compiles in this process instead
 
     def close(self):
+        if self.busy:   # this process is ending mid-compile (a signal): nothing waits for it
+            self.proc.kill()
         try:
             self.proc.stdin.close()
             self.proc.wait(timeout=10)
@@ -163,16 +166,24 @@ def _close_servers():
         server.close()
 
 
+def cold_machine():
+    """Whether this machine has never cached any of sphsim's neighbour search (not merely a
+    scene it has not run yet), for the thread count now set: a first run's compile is coming."""
+    if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
+        return False
+    from sphsim.neighbours import cell_list, tree
+
+    return not (_indexed(cell_list, every=False) or _indexed(tree, every=False))
+
+
 def warm_up(scene, servers=2):
     """Compile, two at a time in servers, what one force evaluation of `scene` needs and the
     cache lacks. An optimisation only: whatever it misses compiles on first call as usual."""
     if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
         return
-    from sphsim.neighbours import cell_list, tree
-
-    # A machine that has never cached any of sphsim's neighbour search (not a scene it has not
-    # run yet: that waits for the sketch, so a warm run never starts servers it does not use).
-    cold = not (_indexed(cell_list, every=False) or _indexed(tree, every=False))
+    # A cold machine starts its servers now; a warm one waits for the sketch, so that it never
+    # starts servers it does not use.
+    cold = cold_machine()
     if cold:
         with _lock:
             _pool(servers)   # a cold machine: start the servers now, they import while we look
@@ -285,14 +296,15 @@ def _dispatcher(module_name, path, qualname):
 
 def serve():
     """The compile server's loop: lists of requests in on stdin, one reply per list on stdout."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)   # a Ctrl-C is the run's to report, in one line
     replies = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)   # whatever compiling prints goes to stderr, not into the replies
     requests = os.fdopen(0, "rb")
     while True:
         try:
             batch = pickle.load(requests)
-        except EOFError:
-            return
+        except EOFError:   # the run is done with us: every cache file is written and closed, so
+            os._exit(0)    # end now rather than spend 0.5 s tearing numba down while it waits
         errors = []
         for module_name, path, qualname, args in batch:
             try:
