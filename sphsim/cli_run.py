@@ -29,13 +29,18 @@ def _run_scene_guarded(signals, config, overrides, output, threads, overwrite, n
         output = resume_dir
     scene = _load(config, overrides, output, threads)
     out = Path(scene.output.dir)
-    with _locked(out):   # held from the "already holds a run" check to the last file written
+    # The lock is held from the "already holds a run" check to the last file written.
+    with _locked(out), _figure_helper(no_plot) as helper:
         start = None
         if resume_dir is not None:
             start = _checkpoint(out, scene)
             if start is None:
                 click.echo(f"the run in {out} is already complete (t = {scene.time.t_end:g})")
                 return
+        from sphsim.compile import cold_machine
+
+        if not cold_machine():   # on a cold one the compile servers have every core
+            helper.start()
         sim = _simulation(scene, start)
         if signals.pending:
             raise KeyboardInterrupt
@@ -46,7 +51,7 @@ def _run_scene_guarded(signals, config, overrides, output, threads, overwrite, n
         if signals.pending:
             raise Interrupted(f"interrupted after the last step; the run in {out} is complete "
                               "(figure not drawn)")
-        _report(sim, out, summary, no_plot)
+        _report(sim, out, summary, no_plot, helper)
         if movie:
             from sphsim.cli import _movie
 
@@ -122,6 +127,14 @@ def _load(config, overrides, output, threads):
     return scene
 
 
+def _figure_helper(no_plot):
+    import numba
+
+    from sphsim.figure_helper import FigureHelper
+
+    return FigureHelper(numba.get_num_threads(), wanted=not no_plot)
+
+
 def _simulation(scene, start=None):
     from sphsim.neighbours.cell_list import CellListError
     from sphsim.simulation import Simulation, SimulationError, check_memory
@@ -178,7 +191,7 @@ def _run_with_progress(sim, out, stop=None):
         return sim.run(out, overwrite=True, on_step=on_step, warn=warn, stop=stop)
 
 
-def _report(sim, out, summary, no_plot):
+def _report(sim, out, summary, no_plot, helper):
     from sphsim import io
 
     snaps = summary["snapshots"]
@@ -190,12 +203,12 @@ def _report(sim, out, summary, no_plot):
     click.echo(f"diagnostics: {summary['diagnostics']}")
     if not no_plot:
         from sphsim.output import FINAL_FIGURE
-        from sphsim.plotting import draw_snapshot, summary_line
+        from sphsim.plotting import summary_line
 
         _agg()
         final = io.read_snapshot(snaps[-1])
         try:
-            figure = draw_snapshot(final, out / FINAL_FIGURE)
+            figure = helper.draw(final, snaps[-1], out / FINAL_FIGURE)
         except OSError as err:
             from sphsim.faults import describe_os_error
 

@@ -4,7 +4,7 @@ Figure and leaves the backend alone (the CLI picks one; a notebook keeps its own
 - render_figure(snapshot): the rendered field; for a toy star also the map of the rendered
   density minus the exact star's, so a student sees where the SPH star departs from theory.
 - render_panel(ax, snapshot): the rendered density on one axes (the end-of-run figure uses it
-  in place of the particle scatter above RENDER_ABOVE particles).
+  in place of the particle scatter above plotting.RENDER_ABOVE particles).
 - diagnostics_figure(folder): energies and the relative drift of the total, momentum and
   angular momentum, and the time step, from the run's diagnostics.csv.
 """
@@ -18,10 +18,6 @@ from sphsim.diagnostics import read_diagnostics
 from sphsim.measures import exact_star
 from sphsim.rendering import render
 
-# From N = 2000 the end-of-run scatter's markers are at their smallest (2 pt^2 at N >= 2000,
-# plotting.py) and cover one another, so the picture shows whichever particle was drawn last;
-# rendering that many particles at 400^2 pixels takes milliseconds.
-RENDER_ABOVE = 2000
 PIXELS = 400
 LABELS = {"density": "density", "u": "internal energy", "P": "pressure", "speed": "speed",
           "h": "smoothing length"}

@@ -29,11 +29,16 @@ def plot_snapshot(snapshot, scatter=False):
 
 FIGURE_FORMATS = _figure.FIGURE_FORMATS
 
+# From N = 2000 the end-of-run scatter's markers are at their smallest (2 pt^2 at N >= 2000,
+# _particles_panel) and cover one another, so the picture shows whichever particle was drawn last;
+# rendering that many particles at 400^2 pixels takes milliseconds.
+RENDER_ABOVE = 2000
+
 
 def draw_snapshot(snapshot, path, scatter=False):
     """Save the figure of `snapshot` to `path` (format from its suffix, PNG when it has none;
     written atomically); returns the path. scatter: the particle scatter at any N (else
-    rendered above figures.RENDER_ABOVE)."""
+    rendered above RENDER_ABOVE)."""
     return save(plot_snapshot(snapshot, scatter), path, dpi=110)
 
 
@@ -41,9 +46,9 @@ def _star_figure(snapshot, scatter=False):
     """Particles coloured by density (rendered above RENDER_ABOVE) beside the radial profile."""
     x, rho, dim = snapshot.data["x"], snapshot.data["rho"], snapshot.dim
     fig, (left, right) = subplots(1, 2, figsize=(11, 4.8), constrained_layout=True)
-    from sphsim.figures import RENDER_ABOVE, render_panel
-
     if dim > 1 and snapshot.n > RENDER_ABOVE and not scatter:   # such a scatter is an overdrawn blob
+        from sphsim.figures import render_panel   # numba's import: only where a figure renders
+
         render_panel(left, snapshot)
     else:
         _particles_panel(left, x, rho, dim)

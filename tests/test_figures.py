@@ -66,7 +66,7 @@ def test_end_of_run_figure_renders_above_the_threshold(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from sphsim.figures import RENDER_ABOVE
+    from sphsim.plotting import RENDER_ABOVE
     from sphsim.plotting import _star_figure
 
     rng = np.random.default_rng(0)
