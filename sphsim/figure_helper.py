@@ -31,10 +31,13 @@ class FigureHelper:
     def start(self):
         """Start the helper (once, and only while a core is idle); harmless to call again."""
         if self.wanted and self.proc is None and _core_idle(self.threads):
+            # The run's thread count, so that a rendered figure runs the twins this process would
+            # (sphsim._jit.Twins), compiled or cached alike.
+            env = dict(os.environ, NUMBA_NUM_THREADS=str(self.threads))
             try:
                 self.proc = subprocess.Popen([sys.executable, "-m", "sphsim.figure_helper"],
                                              stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                             stderr=subprocess.DEVNULL)
+                                             stderr=subprocess.DEVNULL, env=env)
             except OSError:
                 self.proc = False   # no process to be had: the figure is drawn here
 
@@ -79,7 +82,7 @@ def _core_idle(threads):
     except (OSError, ValueError, IndexError):
         try:
             others = os.getloadavg()[0]
-        except OSError:
+        except (OSError, AttributeError):   # no load average (Windows): no helper
             return False
     return others + threads < (os.cpu_count() or 1)
 

@@ -8,13 +8,16 @@ import sys
 import time
 from importlib.metadata import entry_points
 
+import numba
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
 from sphsim import figure_helper
 from sphsim.cli import main
-from sphsim.io import read_snapshot
-from sphsim.plotting import draw_snapshot
+from sphsim.io import read_snapshot, write_snapshot
+from sphsim.particles import new_particles
+from sphsim.plotting import RENDER_ABOVE, draw_snapshot
 
 from conftest import CONFIGS
 from helpers import cli
@@ -31,12 +34,32 @@ def run_folder(tmp_path_factory):
     return out
 
 
-def test_the_helper_draws_the_figure_this_process_draws_byte_for_byte(run_folder, tmp_path, monkeypatch):
-    snap_path = sorted(run_folder.glob("snapshot_*.h5"))[-1]
+@pytest.fixture(scope="module")
+def rendered_snapshot(tmp_path_factory):
+    """A 2D star above plotting.RENDER_ABOVE particles: its figure renders (numba) the density."""
+    n = RENDER_ABOVE + 500
+    x = np.zeros((3, n))
+    x[:2] = np.random.default_rng(3).standard_normal((2, n)) * 0.3
+    S = new_particles(x, np.zeros((3, n)), np.full(n, 1.0 / n), 0.03)
+    S.rho[:] = np.exp(-np.sum(x**2, axis=0))
+    path = tmp_path_factory.mktemp("rendered") / "s.h5"
+    write_snapshot(path, S, 0.0, 0, 2, {"kernel.kind": "cubic_spline"})
+    return path
+
+
+@pytest.mark.parametrize("which", ["scatter", "rendered"])
+def test_the_helper_draws_the_figure_this_process_draws_byte_for_byte(which, run_folder, rendered_snapshot,
+                                                                      tmp_path, monkeypatch):
+    snap_path = sorted(run_folder.glob("snapshot_*.h5"))[-1] if which == "scatter" else rendered_snapshot
     snap = read_snapshot(snap_path)
-    here = draw_snapshot(snap, tmp_path / "here.png").read_bytes()
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)   # as a small run: the helper is told the same thread count
+        here = draw_snapshot(snap, tmp_path / "here.png").read_bytes()
+    finally:
+        numba.set_num_threads(threads)
     monkeypatch.setattr(figure_helper, "_core_idle", lambda threads: True)
-    with figure_helper.FigureHelper() as helper:
+    with figure_helper.FigureHelper(threads=1) as helper:
         helper.start()
         assert helper._drawn_by_helper(snap_path, tmp_path / "helper.png")   # drawn there, not here
     assert (tmp_path / "helper.png").read_bytes() == here
