@@ -50,9 +50,10 @@ RESTART_FIELDS = {
     "SignalSpeed": "vsig",
 }
 SUPPORT_ATTR, KERNEL_ATTR, EXACT_H = "KernelSupportRadius", "KernelName", "KernelH"
-# What a run carries beyond the state, written when it has it: adaptive smoothing's dh/dt, from
-# which the next step predicts h (without it a resumed run would agree only to the h tolerance).
-EXTRA_FIELDS = {"SmoothingLengthRate": "dhdt"}
+# What a run carries beyond the state, written when it has it: what adaptive smoothing predicts
+# the next step's h from (without it a resumed run would agree only to the h tolerance).
+EXTRA_FIELDS = {"SmoothingLengthRate": "dhdt", "SmoothingLengthRateOfRate": "d2hdt2",
+                "SmoothingLengthNext": "h_next"}
 
 
 def kernel_support(parameters):

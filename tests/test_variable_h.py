@@ -178,3 +178,26 @@ def test_a_resumed_variable_h_run_is_bitwise_the_uninterrupted_one(tmp_path, fro
             assert "SmoothingLengthRate" in b["PartType0"]
             for key in a["PartType0"]:
                 assert np.array_equal(a["PartType0"][key][()], b["PartType0"][key][()]), (name, key)
+
+
+def test_second_order_prediction_from_the_last_newton_step_takes_fewer_passes():
+    """Each solve starts from the last Newton step's h, plus dt dh/dt + dt^2/2 d2h/dt2: fewer
+    passes per particle than from the evaluated h plus dt dh/dt (first order), and that fewer
+    than from the last h; the solved h meets h = eta (m/rho)^(1/d) all the same."""
+    passes = {}
+    for order in (0, 1, 2):
+        sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"],
+                               particles={"n": 400}, kernel={"kind": "cubic_spline"},
+                               time={"dt": 0.01, "t_end": 1e9}, output={"every": 1e9}))
+        smoothing = sim.forces.smoothing
+        smoothing.predict = order
+        for _ in range(5):   # past the first steps (no dh/dt, then no d2h/dt2 yet)
+            sim.advance()
+        before = dict(smoothing.iterations)
+        for _ in range(20):
+            sim.advance()
+        after = smoothing.iterations
+        passes[order] = (after["passes"] - before["passes"]) / (after["particles"] - before["particles"])
+        S, p = sim.state, smoothing.params
+        assert np.allclose(S.h, p.eta * (S.m / S.rho) ** 0.5, rtol=1e-5)
+    assert passes[2] < passes[1] < passes[0], passes
