@@ -293,8 +293,11 @@ def entry():
                                                      threading.enumerate() if t is not threading.main_thread()):
         sys.exit(code)
     atexit._run_exitfuncs()
-    sys.stdout.flush()
-    sys.stderr.flush()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):   # a reader that went away (| head): nothing to tell it
+            pass
     os._exit(code or 0)
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from sphsim.cli_common import InputError, Interrupted, RunFailed, _agg
+from sphsim.cli_common import InputError, Interrupted, RunFailed
 from sphsim.config import ConfigError
 
 
@@ -205,7 +205,6 @@ def _report(sim, out, summary, no_plot, helper):
         from sphsim.output import FINAL_FIGURE
         from sphsim.plotting import summary_line
 
-        _agg()
         final = io.read_snapshot(snaps[-1])
         try:
             figure = helper.draw(final, snaps[-1], out / FINAL_FIGURE)

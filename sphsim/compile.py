@@ -21,7 +21,6 @@ import importlib
 import importlib.util
 import os
 import pickle
-import signal
 import subprocess
 import sys
 import threading
@@ -119,8 +118,10 @@ class _Server:
 
     def __init__(self):
         env = dict(os.environ, **{_SERVER_FLAG: "1"})
+        # A session of its own: a terminal's Ctrl-C reaches the run, which reports it in one line
+        # and ends its servers (close), not the servers, which printed tracebacks.
         self.proc = subprocess.Popen([sys.executable, "-m", "sphsim.compile"], env=env,
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE)
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True)
         self.busy = False
 
     def send(self, requests):
@@ -296,7 +297,6 @@ def _dispatcher(module_name, path, qualname):
 
 def serve():
     """The compile server's loop: lists of requests in on stdin, one reply per list on stdout."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # a Ctrl-C is the run's to report, in one line
     replies = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)   # whatever compiling prints goes to stderr, not into the replies
     requests = os.fdopen(0, "rb")

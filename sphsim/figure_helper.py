@@ -13,7 +13,6 @@ first run: its compile servers have every core (measured: no gain there).
 """
 import json
 import os
-import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -37,7 +36,9 @@ class FigureHelper:
             try:
                 self.proc = subprocess.Popen([sys.executable, "-m", "sphsim.figure_helper"],
                                              stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                             stderr=subprocess.DEVNULL, env=env)
+                                             stderr=subprocess.DEVNULL, env=env,
+                                             start_new_session=True)   # a Ctrl-C is the run's
+
             except OSError:
                 self.proc = False   # no process to be had: the figure is drawn here
 
@@ -89,7 +90,6 @@ def _core_idle(threads):
 
 def serve():
     """The helper: import what drawing needs, then draw the one figure asked for on stdin."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)   # the run reports a Ctrl-C, in one line
     import matplotlib
 
     matplotlib.use("Agg")
