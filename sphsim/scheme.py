@@ -142,7 +142,10 @@ def _accelerations_source(dim, terms, eos_name, pieces):
             particle_calls.append(_ACCUMULATE.format(fn=f"term{n}", args=f"i, S, prm{n}"))
     pair_block, finish = "", pieces.get("no_pairs", "")
     if pair_calls:
-        body = pieces["body"] + "\n" + "\n".join(pair_calls)
+        # A signal speed's running maximum keeps the loop scalar, where the kernel's branches pay
+        # (they skip the candidates outside the support); else its branch-free form (kernel_all).
+        kernel = "kernel" if signals else "kernel_all"
+        body = pieces["body"].replace("{kernel}", kernel) + "\n" + "\n".join(pair_calls)
         # A pair outside every support adds exact zeros to the sums (the kernels are 0 there), so
         # the loop evaluates every candidate and vectorises; but a signal speed (viscosity's
         # approach speed) is not zero there, so with such a term the scheme's guard keeps the
@@ -165,7 +168,10 @@ def generate_source(kernel_name, dim, effect_names, eos_name):
     smoothing = scheme_module(effect_names)
     names = term_effects(effect_names)
     terms = [physics.effect_module(name) for name in names]
-    imports = [f"from {kmod.__name__} import {kernels.function_name(kmod, dim)} as kernel"]
+    every = getattr(smoothing, "EVERY_CANDIDATE", False)   # its loops never test r^2 first:
+    # kernel_all is then the kernel's branch-free form where it has one (else the same function)
+    imports = [f"from {kmod.__name__} import {kernels.function_name(kmod, dim)} as kernel",
+               f"from {kmod.__name__} import {kernels.function_name(kmod, dim, every)} as kernel_all"]
     imports += [f"from {mod.__name__} import term as term{n}" for n, mod in enumerate(terms)]
     if eos_name is not None:
         imports.append(f"from {physics.eos_module(eos_name).__name__} import eos")

@@ -141,3 +141,42 @@ def test_wendland_kernels_do_not_pair_at_120_neighbours_where_the_cubic_spline_d
     for kind in ("wendland_c4", "wendland_c6"):
         ratio = nearest_over_spacing(_relaxed_lattice(kind, 120))
         assert ratio.min() > 0.5 and np.median(ratio) > 0.85, kind
+
+
+BRANCH_FREE = [(name, dim) for name in ALL for dim in (1, 2, 3)
+               if kernels.function_name(kernels.kernel_module(name), dim, every_candidate=True)
+               != kernels.function_name(kernels.kernel_module(name), dim)]
+
+
+@pytest.mark.parametrize(("name", "dim"), BRANCH_FREE)
+def test_branch_free_forms_give_the_kernels_values(name, dim):
+    """A kernel's branch-free form (fixed-h loops use it) agrees with its own to round-off, at the
+    shell boundaries and at q = 0 included, and is exactly 0 beyond the support."""
+    module = kernels.kernel_module(name)
+    plain = kernels.function_name(module, dim)
+    every = kernels.function_name(module, dim, every_candidate=True)
+    q = np.r_[0.0, 1e-9, np.linspace(0.0, module.SUPPORT * 1.5, 3001), 1.0, module.SUPPORT]
+    for v in q:
+        f, g = getattr(module, plain)(v)
+        fa, ga = getattr(module, every)(v)
+        assert fa == pytest.approx(f, rel=1e-12, abs=1e-15) and ga == pytest.approx(g, rel=1e-12, abs=1e-15), v
+        if v >= module.SUPPORT:
+            assert fa == 0.0 and ga == 0.0
+
+
+def test_the_branch_free_form_where_a_loop_vectorises_the_plain_one_elsewhere():
+    """Fixed h in 2D/3D: the density loop and a force loop without a signal speed take w_dwq_all;
+    a force loop with one (viscosity: scalar anyway), 1D, and variable h take w_dwq."""
+    from sphsim.scheme import generate_source
+
+    def kernels_called(*args):
+        source = generate_source(*args)
+        imported = {line.split()[-1]: line.split()[3] for line in source.splitlines()
+                    if line.startswith("from sphsim.kernels")}
+        return [imported[line.split("=")[1].split("(")[0].strip()] for line in source.splitlines()
+                if line.strip().startswith(("w, g = kernel", "wj, gj = kernel"))]
+
+    assert kernels_called("cubic_spline", 2, ["pressure"], "polytropic") == ["w_dwq_all", "w_dwq_all"]
+    assert kernels_called("cubic_spline", 3, ["pressure", "viscosity"], "polytropic") == ["w_dwq_all", "w_dwq"]
+    assert kernels_called("cubic_spline", 1, ["pressure"], "polytropic") == ["w_dwq", "w_dwq"]
+    assert set(kernels_called("cubic_spline", 2, ["pressure", "variable_h"], "polytropic")) == {"w_dwq"}

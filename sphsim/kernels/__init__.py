@@ -6,6 +6,9 @@ Each kernel is one module with:
   w_dwq(q)  jitted, returns (f(q), f'(q)/q). Returning f'/q (computed without a division)
             keeps grad W = SIGMA h^-(d+2) (f'/q) (x_i - x_j) finite at r = 0 (coincident particles).
   W_DWQ     optional {dim: function name} where a dimension needs another shape (Wendland 1D).
+  NAME_all  optional: the same function without branches, which loops that evaluate every
+            candidate (fixed h) use in its place in the dimensions BRANCH_FREE_DIMS names
+            (they vectorise; see kernels/cubic.py).
 A new kernel is one module and one line in KERNELS.
 """
 import importlib
@@ -26,9 +29,12 @@ def kernel_module(name):
     return importlib.import_module(KERNELS[name])
 
 
-def function_name(module, dim):
-    """Name of the w_dwq function the kernel uses in `dim` dimensions."""
-    return getattr(module, "W_DWQ", {}).get(dim, "w_dwq")
+def function_name(module, dim, every_candidate=False):
+    """Name of the w_dwq function the kernel uses in `dim` dimensions (every_candidate: in loops
+    that evaluate it for every candidate, its branch-free form where it has one)."""
+    name = getattr(module, "W_DWQ", {}).get(dim, "w_dwq")
+    branch_free = every_candidate and dim in getattr(module, "BRANCH_FREE_DIMS", ())
+    return name + "_all" if branch_free and hasattr(module, name + "_all") else name
 
 
 def kernel_function(name, dim):

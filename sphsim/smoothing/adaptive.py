@@ -138,8 +138,8 @@ def pair_source(dim):
         "hi = hh[i]", "hi2 = hi * hi", "hinv = 1.0 / hi", f"wnorm = sigma * {hd}", "gnorm = wnorm * hinv * hinv",
         "drho = 0.0"])
     body = "\n".join([
-        "rij = sqrt(r2)", "w, g = kernel(rij * hinv)", "w *= wnorm", "Fi = gnorm * g", "hjinv = 1.0 / hh[j]",
-        "wj, gj = kernel(rij * hjinv)", f"Fj = sigma * {hjd} * hjinv * hjinv * gj",
+        "rij = sqrt(r2)", "w, g = {kernel}(rij * hinv)", "w *= wnorm", "Fi = gnorm * g", "hjinv = 1.0 / hh[j]",
+        "wj, gj = {kernel}(rij * hjinv)", f"Fj = sigma * {hjd} * hjinv * hjinv * gj",
         "h = 0.5 * (hi + hh[j])", f"drho += m[j] * Fi * ({dv})"])
     return dict(args="sigma, support, dhdt", setup="hh = S.h\nv = S.v\nm = S.m\nrho = S.rho\nomega = S.omega\nsupport2 = support * support",
                 per_i=per_i, guard="r2 < support2 * max(hi2, hh[j] * hh[j])", body=body, gradients="Fi, Fj",

@@ -13,10 +13,14 @@ from sphsim.smoothing import Reorder
 CELL_MARGIN = 1.0 + 1e-10
 
 OMEGA = ""
+# Every pair loop evaluates the kernel for every candidate (no r^2 test): the generated module
+# takes the kernel's branch-free form where it has one (sphsim.kernels) as kernel_all, which the
+# loops use where they vectorise (the density loop; the force loop without a signal speed).
+EVERY_CANDIDATE = True
 
 
 def density_source(dim, traversal):
-    body = "w, g = kernel(sqrt(r2) * hinv)\nacc += m[j] * w"
+    body = "w, g = kernel_all(sqrt(r2) * hinv)\nacc += m[j] * w"
     return f'''
 @jit(parallel=True)
 def density(S, group_of, first, ranges, h, wnorm):
@@ -35,7 +39,7 @@ def density(S, group_of, first, ranges, h, wnorm):
 
 def pair_source(dim):
     return dict(args="h, wnorm, gnorm", setup="hinv = 1.0 / h", per_i="", guard=None,
-                body="w, g = kernel(sqrt(r2) * hinv)\nw *= wnorm\nF = gnorm * g",
+                body="w, g = {kernel}(sqrt(r2) * hinv)\nw *= wnorm\nF = gnorm * g",
                 gradients="F, F", finish="")
 
 
