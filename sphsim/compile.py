@@ -117,11 +117,13 @@ class _Server:
     """A child process that compiles what it is sent and writes numba's cache."""
 
     def __init__(self):
-        env = dict(os.environ, **{_SERVER_FLAG: "1"})
+        from sphsim.child import command
+
+        argv, env = command("sphsim.compile", dict(os.environ, **{_SERVER_FLAG: "1"}))
         # A session of its own: a terminal's Ctrl-C reaches the run, which reports it in one line
         # and ends its servers (close), not the servers, which printed tracebacks.
-        self.proc = subprocess.Popen([sys.executable, "-m", "sphsim.compile"], env=env,
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, start_new_session=True)
+        self.proc = subprocess.Popen(argv, env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     start_new_session=True)
         self.busy = False
 
     def send(self, requests):

@@ -32,10 +32,11 @@ class FigureHelper:
         if self.wanted and self.proc is None and _core_idle(self.threads):
             # The run's thread count, so that a rendered figure runs the twins this process would
             # (sphsim._jit.Twins), compiled or cached alike.
-            env = dict(os.environ, NUMBA_NUM_THREADS=str(self.threads))
+            from sphsim.child import command
+
+            argv, env = command("sphsim.figure_helper", dict(os.environ, NUMBA_NUM_THREADS=str(self.threads)))
             try:
-                self.proc = subprocess.Popen([sys.executable, "-m", "sphsim.figure_helper"],
-                                             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                self.proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                              stderr=subprocess.DEVNULL, env=env,
                                              start_new_session=True)   # a Ctrl-C is the run's
 

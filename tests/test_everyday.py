@@ -3,6 +3,7 @@ small promises of the command line (figure formats, help texts, the Courant hint
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numba
 import pytest
@@ -31,9 +32,10 @@ finally:
 """
 
 
-def _run(out, env):
-    cmd = [sys.executable, "-c", _COUNTING_SERVERS, "run", "collapse", *SHORT, "-o", str(out), "--no-plot", "--overwrite"]
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
+def _run(out, env, cwd=None, prelude=""):
+    cmd = [sys.executable, "-c", prelude + _COUNTING_SERVERS, "run", "collapse", *SHORT, "-o", str(out), "--no-plot",
+           "--overwrite"]
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=cwd)
     servers = done.stdout.splitlines()[-1]
     assert done.returncode == 0, done.stderr
     return {p.name: p.read_bytes() for p in sorted(out.glob("snapshot_*.h5"))}, servers
@@ -49,6 +51,27 @@ def test_first_run_on_a_machine_is_bitwise_the_second(tmp_path):
     assert len(first) == 3 and first == second
     # The first compiled in servers; the second, with everything cached, started none (a warm
     # run that started two anyway paid ~1 s of CPU for their numba imports).
+    assert first_servers == "servers started: 2" and second_servers == "servers started: 0"
+
+
+def test_first_run_is_bitwise_the_second_from_a_folder_holding_another_sphsim(tmp_path):
+    """Run where the working directory holds another sphsim package (a clone of the repository
+    with sphsim installed from it): the compile servers import this one, not that one (with
+    `python -m`, their working directory came first and they compiled the other copy's files)."""
+    import sphsim
+
+    decoy = tmp_path / "clone"
+    (decoy / "sphsim").mkdir(parents=True)
+    (decoy / "sphsim" / "__init__.py").write_text("raise ImportError('the decoy sphsim was imported')\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), SPHSIM_CACHE_DIR=str(tmp_path / "sphsim"))
+    env.pop("SPHSIM_COMPILE", None)
+    env.pop("PYTHONPATH", None)
+    # this process's sphsim first, the decoy (the working directory) after it, as an installed
+    # sphsim run from a clone sees them
+    prelude = f"import sys; sys.path[0:1] = [{str(Path(sphsim.__file__).parent.parent)!r}, '']\n"
+    first, first_servers = _run(tmp_path / "out", env, cwd=decoy, prelude=prelude)
+    second, second_servers = _run(tmp_path / "out", env, cwd=decoy, prelude=prelude)
+    assert len(first) == 3 and first == second
     assert first_servers == "servers started: 2" and second_servers == "servers started: 0"
 
 

@@ -59,6 +59,10 @@ def test_the_helper_draws_the_figure_this_process_draws_byte_for_byte(which, run
     finally:
         numba.set_num_threads(threads)
     monkeypatch.setattr(figure_helper, "_core_idle", lambda threads: True)
+    decoy = tmp_path / "clone" / "sphsim"   # another sphsim where the helper starts: not imported
+    decoy.mkdir(parents=True)
+    (decoy / "__init__.py").write_text("raise ImportError('the decoy sphsim was imported')\n")
+    monkeypatch.chdir(decoy.parent)
     with figure_helper.FigureHelper(threads=1) as helper:
         helper.start()
         assert helper._drawn_by_helper(snap_path, tmp_path / "helper.png")   # drawn there, not here
