@@ -197,10 +197,15 @@ class Smoothing:
         if self.predict == 1:
             return h + dt * self.dhdt
         start = self.h_next if fits(self.h_next) else h
+        first = dt * self.dhdt
         curvature = self._curvature()
         if not fits(curvature):
-            return start + dt * self.dhdt
-        return start + dt * self.dhdt + (0.5 * dt * dt) * curvature
+            return start + first
+        # d2h/dt2 from two dh/dt a short step apart (a step cut to land on an output time) is
+        # noisy: its term never exceeds the first-order one, so a poor guess costs a pass or two
+        # but never a search sized for a wild h.
+        reach = np.abs(first)
+        return start + first + np.clip((0.5 * dt * dt) * curvature, -reach, reach)
 
     def density(self, module, S, overwritten, dt=None):
         p = self.params
