@@ -59,6 +59,11 @@ def run_sphsim(dim, n, neighbours, steps, threads, effects):
                              "eos": {"k": 0.1, "n": 1.0}, "toy_gravity": {"lambda": 1.0}})
     forces = Forces(scene, derive(scene))
     S = forces(new_particles(x, np.zeros((3, n)), np.full(n, 1.0 / n), h))   # compile + warm up
+    # A second untimed evaluation: the re-ordering double-buffers the state (sphsim.smoothing.
+    # Reorder), so this one allocates and first touches the second buffer (at N = 1e6 its page
+    # faults doubled the first timed step's neighbour search, 55-66 ms against 31). The C
+    # reference likewise leaves its first step untimed.
+    S = forces(S)
     forces.timings = dict.fromkeys(forces.timings, 0.0)
     started, cpu = time.perf_counter(), time.process_time()
     for _ in range(steps):
