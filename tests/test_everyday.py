@@ -75,6 +75,20 @@ def test_first_run_is_bitwise_the_second_from_a_folder_holding_another_sphsim(tm
     assert first_servers == "servers started: 2" and second_servers == "servers started: 0"
 
 
+def test_a_first_simulation_from_python_compiles_in_two_servers_at_once(tmp_path):
+    """sphsim.Simulation on a cold machine (a notebook's first run) shares its compilation
+    between two compile servers, as `sphsim run` does (it had one server compile each function
+    in turn: 7.25 s to a first collapse run, 4.6-5.3 s now)."""
+    code = (_COUNTING_SERVERS.split("sys.argv")[0] + "import sphsim\n"
+            "sphsim.Simulation(sphsim.load_scene('collapse', {'time.t_end': 0.2}))\n"
+            "print('servers started:', len(started))\n")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), SPHSIM_CACHE_DIR=str(tmp_path / "sphsim"))
+    env.pop("SPHSIM_COMPILE", None)
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines()[-1] == "servers started: 2"
+
+
 def test_importing_sphsim_makes_openmp_wait_passively_unless_told_otherwise():
     code = "import os, sphsim; print(os.environ.get('OMP_WAIT_POLICY'))"
     env = {k: v for k, v in os.environ.items() if k not in ("OMP_WAIT_POLICY", "GOMP_SPINCOUNT")}
