@@ -141,10 +141,7 @@ def _simulation(scene, start=None):
 
     try:
         check_memory(scene)
-        from sphsim.compile import warm_up
-
-        warm_up(scene)   # a cold first run: its compilation two at a time, in child processes
-        return Simulation(scene, start)
+        return Simulation(scene, start)   # a cold first run compiles two at a time, in child processes
     except MemoryError as err:
         raise InputError(f"initial state: out of memory ({err})") from None
     except ArithmeticError as err:   # a scene whose numbers overflow before the first step

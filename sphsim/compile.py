@@ -35,7 +35,7 @@ _lock = threading.Lock()   # one conversation with the servers at a time (thread
 
 def install(dispatcher):
     """Route this cached dispatcher's compilations through compile_through_cache."""
-    if not os.environ.get(_SERVER_FLAG) and os.environ.get("SPHSIM_COMPILE") != "inprocess":
+    if not _off():
         dispatcher.compile = types.MethodType(compile_through_cache, dispatcher)
     return dispatcher
 
@@ -169,10 +169,15 @@ def _close_servers():
         server.close()
 
 
+def _off():
+    """No compile servers: numba's own behaviour asked for, or this is a server."""
+    return os.environ.get("SPHSIM_COMPILE") == "inprocess" or bool(os.environ.get(_SERVER_FLAG))
+
+
 def cold_machine():
     """Whether this machine has never cached any of sphsim's neighbour search (not merely a
     scene it has not run yet), for the thread count now set: a first run's compile is coming."""
-    if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
+    if _off():
         return False
     from sphsim.neighbours import cell_list, tree
 
@@ -182,7 +187,7 @@ def cold_machine():
 def warm_up(scene, servers=2):
     """Compile, two at a time in servers, what one force evaluation of `scene` needs and the
     cache lacks. An optimisation only: whatever it misses compiles on first call as usual."""
-    if os.environ.get("SPHSIM_COMPILE") == "inprocess" or os.environ.get(_SERVER_FLAG):
+    if _off():
         return
     # A cold machine starts its servers now; a warm one waits for the sketch, so that it never
     # starts servers it does not use.

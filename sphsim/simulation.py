@@ -136,15 +136,16 @@ class Simulation:
     def __init__(self, scene, start=None):
         """The scene's initial state, or with `start` (a Snapshot written by a run of this scene)
         the run resumed exactly where that snapshot left it."""
+        from sphsim.compile import warm_up
+
+        # First thing: a cold machine compiles what the first evaluation needs two at a time in
+        # servers, started before anything else is built (a notebook's first collapse: 7.25 ->
+        # 4.6-5.3 s; `sphsim run` comes through here too).
+        warm_up(scene)
         self.scene = scene
         module = scene_module(scene.scene)
         self.derived = module.derive(scene)
         self.forces = Forces(scene, self.derived)
-        from sphsim.compile import warm_up
-
-        # A cold machine compiles what the first evaluation needs two at a time (a notebook's
-        # first collapse: 7.25 -> 4.6-5.3 s); the CLI has called it already, so this returns.
-        warm_up(scene)
         self.outputs = OutputSchedule(scene.time.t_end, scene.output.every)
         self.resumed_from, self.extra_outputs = start, {}
         self.last_snapshot_time, self.folder = None, None
