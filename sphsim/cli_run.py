@@ -20,6 +20,12 @@ def _run_scene(config, overrides, output, threads, overwrite, no_plot, movie, re
                            resume_dir)
     except KeyboardInterrupt:
         raise Interrupted("interrupted before the first step; nothing was written") from None
+    except SystemError as err:
+        # The handler's KeyboardInterrupt, raised while a numba dispatcher was returning (a
+        # signal during a relaxation): CPython reports it as a SystemError caused by it.
+        if isinstance(err.__cause__, KeyboardInterrupt) or signals.pending:
+            raise Interrupted("interrupted before the first step; nothing was written") from None
+        raise
     finally:
         signals.restore()
 

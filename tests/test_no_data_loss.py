@@ -412,6 +412,24 @@ def test_a_signal_during_relaxation_ends_in_one_line_exit_130(tmp_path, signum):
     assert not out.exists()
 
 
+def test_a_signal_that_surfaces_as_numbas_system_error_is_the_same_one_line(monkeypatch, tmp_path):
+    """A KeyboardInterrupt raised while a numba dispatcher returns reaches us as SystemError
+    ("returned a result with an exception set", caused by it): seen 1 in ~40 runs of the test
+    above, as a traceback with exit status 1."""
+    import sphsim.cli_run as cli_run
+
+    def interrupted_inside_numba(*args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as err:
+            raise SystemError("CPUDispatcher(...) returned a result with an exception set") from err
+
+    monkeypatch.setattr(cli_run, "_run_scene_guarded", interrupted_inside_numba)
+    result = invoke("run", COLLAPSE, "-o", tmp_path / "run")
+    assert result.exit_code == 130
+    assert result.output.strip().splitlines() == ["Error: interrupted before the first step; nothing was written"]
+
+
 # -- 8. physical validity stops like a NaN -----------------------------------------------------------
 
 @pytest.mark.parametrize("sets, message", [
