@@ -7,7 +7,9 @@ Cases (one JSON line each, then a table):
   cloud  the collapse scene's random cloud (2D, N = 2e4 by default), all effects, dt: auto: the same pair.
   clump  1e4 particles inside 1e-3 R beside a 300-particle star, variable h, against a uniform
          star of the same N with variable h (dt: auto).
-Mean Newton-Raphson passes per particle and evaluation come from the adaptive scheme's counters.
+Mean Newton-Raphson passes per particle and evaluation, and how often the neighbour lists were
+cut afresh (they are kept while particles stay within their skin), come from the adaptive
+scheme's counters.
 
     python benchmarks/variable_h_cost.py --case star --threads 1
     python benchmarks/variable_h_cost.py --case cloud --threads 2
@@ -77,16 +79,18 @@ def compare(label, base, S, steps, kernel):
         counters = getattr(sim.forces.smoothing, "iterations", None)
         before = dict(counters) if counters else None
         wall, cpu = time_steps(sim, steps)
-        passes = None
+        passes = builds = None
         if counters:
             passes = (counters["passes"] - before["passes"]) / (counters["particles"] - before["particles"])
+            builds = (counters["builds"] - before["builds"]) / (counters["evaluations"] - before["evaluations"])
         rows.append(dict(case=label, smoothing=name, n=S.m.size, dim=dim, threads=numba.get_num_threads(),
                          mean_neighbours=neighbour_count(sim.state, dim, support),
-                         wall_per_step_s=wall, cpu_per_step_s=cpu, passes_per_particle=passes))
+                         wall_per_step_s=wall, cpu_per_step_s=cpu, passes_per_particle=passes,
+                         list_builds_per_evaluation=builds))
         print(json.dumps(rows[-1]), flush=True)
     for key in ("wall_per_step_s", "cpu_per_step_s"):
         best = {name: min(r[key] for r in rows if r["smoothing"] == name) for name, _ in runs}
-        print(f"{label}: variable / fixed h, {key[:3]} time per step = {best['variable'] / best['fixed']:.2f} "
+        print(f"{label}: variable / fixed h, {key.split('_')[0]} time per step = {best['variable'] / best['fixed']:.2f} "
               f"(h not predicted: {best['variable, h not predicted'] / best['fixed']:.2f}; best of two "
               f"interleaved runs each)", flush=True)
 

@@ -53,8 +53,9 @@ class Forces:
         if self.evolves_e:
             self._add_work(S)
         self.timings["force"] += perf_counter() - t0
-        for arr in follow:
-            self.smoothing.reorder.follow(arr, self.smoothing.last_order)
+        order = self.smoothing.last_order   # None: the evaluation kept the order
+        for arr in follow if order is not None else ():
+            self.smoothing.reorder.follow(arr, order)
         return S
 
     def carried(self):

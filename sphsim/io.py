@@ -53,7 +53,10 @@ SUPPORT_ATTR, KERNEL_ATTR, EXACT_H = "KernelSupportRadius", "KernelName", "Kerne
 # What a run carries beyond the state, written when it has it: what adaptive smoothing predicts
 # the next step's h from (without it a resumed run would agree only to the h tolerance).
 EXTRA_FIELDS = {"SmoothingLengthRate": "dhdt", "SmoothingLengthRateOfRate": "d2hdt2",
-                "SmoothingLengthNext": "h_next"}
+                "SmoothingLengthNext": "h_next", "NeighbourListSmoothingLimit": "list_limit"}
+# ... and vectors (N x 3 in the file): where adaptive smoothing cut its neighbour lists, which
+# it keeps for several steps (a resumed run rebuilds the same lists from them).
+EXTRA_VECTORS = {"NeighbourListCoordinates": "list_x"}
 
 
 def kernel_support(parameters):
@@ -82,7 +85,7 @@ def datasets(data, support=1.0):
     a user can follow a particle in from one time to the next."""
     order = np.argsort(data["ids"], kind="stable")
     names = {**{name: attr for name, (attr, _) in FIELDS.items()}, **RESTART_FIELDS, EXACT_H: "h",
-             **EXTRA_FIELDS}
+             **EXTRA_FIELDS, **EXTRA_VECTORS}
     out = {name: (data[attr].T if data[attr].ndim == 2 else data[attr])[order].copy()
            for name, attr in names.items() if attr in data}
     if "SmoothingLength" in out:
@@ -174,6 +177,9 @@ def _file_image(S, time, step, dim, parameters, schedule, extra):
         for name, attr in EXTRA_FIELDS.items():
             if attr in extra:
                 gas.create_dataset(name, data=extra[attr], fletcher32=True)
+        for name, attr in EXTRA_VECTORS.items():
+            if attr in extra:
+                gas.create_dataset(name, data=np.ascontiguousarray(extra[attr].T), fletcher32=True)
         integrity.seal(f, {"Header": header,
                            "Parameters": {key: _attr_value(value) for key, value in parameters.items()}})
         f.flush()
@@ -258,6 +264,12 @@ def _read(f, path):
     for name, attr in EXTRA_FIELDS.items():
         if name in gas:
             data[attr] = gas[name][()]
+    for name, attr in EXTRA_VECTORS.items():
+        if name in gas:
+            data[attr] = np.ascontiguousarray(gas[name][()].T)
+            if data[attr].shape != (3, n):
+                raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape[::-1]}, "
+                                    f"expected ({n}, 3)")
     for name, attr in [*RESTART_FIELDS.items(), (EXACT_H, "h"), *EXTRA_FIELDS.items()]:
         if attr in data and data[attr].shape != (n,):
             raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape}, expected ({n},)")

@@ -54,7 +54,7 @@ def equation_of_state(S, prm):
 
 _ACCELERATIONS = '''
 @jit_term
-def accelerations_rows(lo, hi, S, group_of, first, ranges, {args}{prm_args}):
+def accelerations_rows(lo, hi, S, {geometry}, {args}{prm_args}):
     """dv/dt, du/dt and signal speed of particles lo..hi-1 from the scene's terms (gather form)."""
     x = S.x
     a = S.a
@@ -77,11 +77,11 @@ def accelerations_rows(lo, hi, S, group_of, first, ranges, {args}{prm_args}):
 
 
 @jit(parallel=True)
-def accelerations(S, group_of, first, ranges, {args}{prm_args}):
+def accelerations(S, {geometry}, {args}{prm_args}):
     """accelerations_rows over blocks of {block} particles (see sphsim.scheme.BLOCK)."""
     n = S.x.shape[1]
     for b in prange((n + {block} - 1) // {block}):
-        accelerations_rows(b * {block}, min(n, (b + 1) * {block}), S, group_of, first, ranges, {args}{prm_args})
+        accelerations_rows(b * {block}, min(n, (b + 1) * {block}), S, {geometry}, {args}{prm_args})
 '''
 
 # The force loop's particles go in blocks, each through one compiled function, accelerations_rows:
@@ -105,7 +105,12 @@ def _indent(text, n):
 
 class Traversal:
     """The one pair traversal every generated loop uses: particle i's candidates are the ranges
-    of its group (sphsim.neighbours.Ranges), with dx_k = x_i - x_j and r2 = |dx|^2 set for the body."""
+    of its group (sphsim.neighbours.Ranges), with dx_k = x_i - x_j and r2 = |dx|^2 set for the body.
+    ARGS: the names the generated drivers take the neighbour structure by."""
+    ARGS = "group_of, first, ranges"
+    LOOP = ("for r in range(first[group_of[i]], first[group_of[i] + 1]):\n"
+            "    for j in range(uint64(ranges[r, 0]), uint64(ranges[r, 1])):")
+    DEPTH = 8   # indent of the loop body
 
     def __init__(self, dim):
         self.dim = dim
@@ -116,10 +121,22 @@ class Traversal:
     def pairs(self, body, indent):
         geometry = [f"dx{k} = xi{k} - x[{k}, j]" for k in range(self.dim)]
         geometry.append("r2 = " + " + ".join(f"dx{k} * dx{k}" for k in range(self.dim)))
-        loop = ("for r in range(first[group_of[i]], first[group_of[i] + 1]):\n"
-                "    for j in range(uint64(ranges[r, 0]), uint64(ranges[r, 1])):\n"
-                + _indent("\n".join(geometry) + "\n" + body, 8))
+        loop = self.LOOP + "\n" + _indent("\n".join(geometry) + "\n" + body, self.DEPTH)
         return _indent(loop, indent)
+
+
+class ListTraversal(Traversal):
+    """The same over per-particle lists (sphsim.neighbours.Lists): i's candidates are
+    neighbours[first[i]:first[i + 1]]."""
+    ARGS = "first, neighbours"
+    LOOP = ("for p in range(first[i], first[i + 1]):\n"
+            "    j = uint64(neighbours[p])")
+    DEPTH = 4
+
+
+def traversal(smoothing, dim):
+    """The traversal a smoothing scheme's neighbour structure needs (its TRAVERSAL, else ranges)."""
+    return getattr(smoothing, "TRAVERSAL", Traversal)(dim)
 
 
 def term_effects(effect_names):
@@ -128,7 +145,8 @@ def term_effects(effect_names):
     return sorted(name for name in effect_names if name not in physics.SMOOTHING_EFFECTS)
 
 
-def _accelerations_source(dim, terms, eos_name, pieces):
+def _accelerations_source(traversal, terms, eos_name, pieces):
+    dim = traversal.dim
     dx_args = ", ".join([f"dx{k}" for k in range(dim)] + ["0.0"] * (3 - dim))
     pair_calls, particle_calls, prm_args, signals = [], [], "", False
     for n, mod in enumerate(terms):
@@ -152,11 +170,10 @@ def _accelerations_source(dim, terms, eos_name, pieces):
         # maximum to the pairs inside a support (fixed h's cells: within 3x3 cells, as always).
         if pieces["guard"] and signals:
             body = f"if {pieces['guard']}:\n" + _indent(body, 4)
-        traversal = Traversal(dim)
         pair_block = "\n".join(filter(None, [traversal.xi(8), _indent(pieces["per_i"], 8),
                                               traversal.pairs(body, 8)])) + "\n"
         finish = pieces["finish"]
-    return _ACCELERATIONS.format(args=pieces["args"], prm_args=prm_args, setup=_indent(pieces["setup"], 4), block=BLOCK,
+    return _ACCELERATIONS.format(geometry=traversal.ARGS, args=pieces["args"], prm_args=prm_args, setup=_indent(pieces["setup"], 4), block=BLOCK,
                                  pair_block=pair_block, particle_block=_indent("\n".join(particle_calls), 8),
                                  vs_start="S.cs[i]" if eos_name is not None else "0.0",
                                  finish=_indent(finish, 8))
@@ -179,10 +196,10 @@ def generate_source(kernel_name, dim, effect_names, eos_name):
         imports.append(f"from {smoothing.__name__} import newton_update")
     source = _HEADER.format(kernel=kernel_name, dim=dim, effects=names, smoothing=smoothing.__name__,
                             imports="\n".join(imports))
-    source += smoothing.density_source(dim, Traversal(dim))
+    source += smoothing.density_source(dim, traversal(smoothing, dim))
     if eos_name is not None:
         source += _EOS.format(omega=smoothing.OMEGA)
-    source += _accelerations_source(dim, terms, eos_name, smoothing.pair_source(dim))
+    source += _accelerations_source(traversal(smoothing, dim), terms, eos_name, smoothing.pair_source(dim))
     return source
 
 

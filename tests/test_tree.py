@@ -17,7 +17,7 @@ def padded(points):
 def candidates(x, h, dim, symmetric=True):
     """(tree, positions and h in tree order, candidate index array of each particle)."""
     tree = build_tree(x, h, dim)
-    lim = node_limits(tree.child, tree.hmax, np.ones(tree.leaves.size), tree.leaves, np.inf)
+    lim = node_limits(tree, h[tree.order])
     R = candidate_ranges(tree, lim, SUPPORT, symmetric=symmetric, dim=dim)
     lists = []
     for i in range(x.shape[1]):

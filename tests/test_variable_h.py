@@ -155,15 +155,18 @@ def test_eta_auto_follows_the_kernel_and_h_factor_and_is_recorded():
 
 
 @pytest.mark.parametrize("from_restart", [True, False])
-def test_a_resumed_variable_h_run_is_bitwise_the_uninterrupted_one(tmp_path, from_restart):
-    """dh/dt, from which each step predicts h, is stored with every snapshot and restart.h5, so
-    a run stopped and resumed (from restart.h5, or from its last snapshot as after a kill) ends
-    with bitwise the data of the run that never stopped."""
+@pytest.mark.parametrize("dt", ["auto", 0.005])
+def test_a_resumed_variable_h_run_is_bitwise_the_uninterrupted_one(tmp_path, from_restart, dt):
+    """dh/dt, from which each step predicts h, and where the neighbour lists kept from step to
+    step were cut, are stored with every snapshot and restart.h5, so a run stopped and resumed
+    (from restart.h5, or from its last snapshot as after a kill) ends with bitwise the data of
+    the run that never stopped. At dt = 0.005 the lists serve several steps, across the
+    snapshot and the stop."""
     import h5py
 
     import sphsim
 
-    scene = sphsim.load_scene("collapse", {"particles.n": 80, "time.t_end": 0.6, "output.every": 0.2,
+    scene = sphsim.load_scene("collapse", {"particles.n": 80, "time.t_end": 0.6, "output.every": 0.2, "time.dt": dt,
                                            "effects": ["pressure", "toy_gravity", "damping", "variable_h"]})
     sphsim.Simulation(scene).run(tmp_path / "full")
     out = tmp_path / "run"

@@ -10,3 +10,10 @@ class Ranges(NamedTuple):
     group_of: np.ndarray   # (N,) int64
     first: np.ndarray      # (n_groups + 1,) int64
     ranges: np.ndarray     # (n_ranges, 2) int64
+
+
+class Lists(NamedTuple):
+    """Per-particle neighbour lists: particle i's candidates are neighbours[first[i]:first[i + 1]],
+    in increasing index (sphsim.neighbours.lists)."""
+    first: np.ndarray        # (N + 1,) int64
+    neighbours: np.ndarray   # (M,) uint32

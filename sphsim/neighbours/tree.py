@@ -7,10 +7,10 @@ clump 1e-3 R across is refined like any other region: depth adapts to the partic
 the box. Particles are re-ordered so that every node is a range [start, end) of consecutive
 indices, in depth-first order.
 
-Leaves are the groups of the pair loops: the particles of a leaf share one list of candidate
-ranges, the leaves whose box lies within support * max(lim_G, lim_N) of the group's box, where
-lim is a node's largest allowed h (the largest h of its particles, times a margin for growth
-during the h solve). Both sides of the max matter: a pair with r < support * max(h_i, h_j) is then
+Leaves are the groups of the candidate search: the particles of a leaf share one list of
+candidate ranges, the leaves whose box lies within support * max(lim_G, lim_N) of the group's
+box, where lim is a node's largest allowed h (the largest of its particles' limits: their h with
+room for growth during the h solve and for motion while lists are kept, sphsim.smoothing.adaptive). Both sides of the max matter: a pair with r < support * max(h_i, h_j) is then
 in the lists of both, so the gather form sees every pair from each end. Adjacent leaves merge
 into one range (depth-first order visits them by increasing index).
 
@@ -44,14 +44,18 @@ class Tree(NamedTuple):
     depth: int
 
 
-def build_tree(x, h, dim, leaf_size=LEAF_SIZE):
-    """The tree over positions x (3, N) with smoothing lengths h (N,)."""
+def build_tree(x, h, dim, keys=None, leaf_size=LEAF_SIZE):
+    """The tree over positions x (3, N) with smoothing lengths h (N,). Within a leaf, particles
+    go by increasing `keys` (default: their index): with the particle IDs as keys the order is
+    a function of the particles alone, not of the order they came in (a run resumed from a
+    snapshot rebuilds the order the uninterrupted run had)."""
     n = x.shape[1]
     if n and not np.isfinite(x[:dim]).all():
         raise CellListError("non-finite particle position")
+    keys = np.arange(n) if keys is None else keys
     cap = 4 * (n // leaf_size) + 64
     while True:
-        out = _build(x, h, dim, leaf_size, cap)
+        out = _build(x, h, keys, dim, leaf_size, cap)
         if out[0] >= 0:
             break
         cap *= 2   # more nodes than the estimate (very uneven splits): build again, larger
@@ -64,7 +68,7 @@ def build_tree(x, h, dim, leaf_size=LEAF_SIZE):
 
 
 @jit
-def _build(x, h, dim, leaf_size, cap):
+def _build(x, h, keys, dim, leaf_size, cap):
     """Breadth-first build; returns n_nodes = -1 if `cap` nodes are not enough."""
     n = x.shape[1]
     idx = np.arange(n)
@@ -94,8 +98,27 @@ def _build(x, h, dim, leaf_size, cap):
                 level[nodes] = level[nodes + 1] = level[k] + 1
                 depth = max(depth, level[k] + 1)
                 nodes += 2
+        if child[k] < 0:
+            _sort_leaf(idx, keys, s, e)
         k += 1
     return nodes, idx, start, end, child, lo, hi, hmax, depth
+
+
+@jit
+def _sort_leaf(idx, keys, s, e):
+    """idx[s:e] by increasing keys[idx]: insertion sort for a leaf's few particles, a merge sort
+    for an unsplittable one (coincident particles)."""
+    if e - s > 32:
+        sub = idx[s:e].copy()
+        idx[s:e] = sub[np.argsort(keys[sub], kind="mergesort")]
+        return
+    for p in range(s + 1, e):
+        v = idx[p]
+        q = p - 1
+        while q >= s and keys[idx[q]] > keys[v]:
+            idx[q + 1] = idx[q]
+            q -= 1
+        idx[q + 1] = v
 
 
 @jit
@@ -151,19 +174,22 @@ def _group_of(start, end, leaves, n):
     return group
 
 
+def node_limits(tree, limit):
+    """lim per node: the largest allowed h (`limit`, per particle in tree order) of its particles."""
+    return _node_limits(tree.child, tree.start, tree.end, limit)
+
+
 @jit
-def node_limits(tree_child, tree_hmax, leaf_factor, leaves, h_cap):
-    """lim per node: a leaf's largest allowed h (hmax times its factor, at most h_cap), an inner
-    node's the largest of its subtree. Children follow their parents, so one backward pass."""
-    n_nodes = tree_child.shape[0]
-    lim = np.empty(n_nodes)
-    leaf_number = np.full(n_nodes, -1, dtype=np.int64)
-    for g in range(leaves.shape[0]):
-        leaf_number[leaves[g]] = g
-    for k in range(n_nodes - 1, -1, -1):
-        c = tree_child[k]
+def _node_limits(child, start, end, limit):
+    """Children follow their parents, so one backward pass."""
+    lim = np.empty(child.shape[0])
+    for k in range(child.shape[0] - 1, -1, -1):
+        c = child[k]
         if c < 0:
-            lim[k] = min(tree_hmax[k] * leaf_factor[leaf_number[k]], h_cap)
+            top = 0.0
+            for p in range(start[k], end[k]):
+                top = max(top, limit[p])
+            lim[k] = top
         else:
             lim[k] = max(lim[c], lim[c + 1])
     return lim

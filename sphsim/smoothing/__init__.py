@@ -65,6 +65,11 @@ class Reorder:
         self._last = out
         return out
 
+    @property
+    def last(self):
+        """The state it returned last (whose arrays are its own)."""
+        return self._last
+
     def follow(self, arr, order):
         """arr re-ordered in place (the integrator's half-step arrays)."""
         if self._scratch is None or self._scratch.shape != arr.shape:

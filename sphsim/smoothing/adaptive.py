@@ -5,7 +5,13 @@ f(h) = rho(h) - m_i (eta/h)^d (`newton_update`, a plain jitted function with its
 iteration one pass over the particle's candidates; the forces carry the grad-h factor Omega_i.
 
 Neighbours come from a kd-tree whose nodes carry their largest allowed h (sphsim/neighbours/
-tree.py), so a particle scans candidates for its own h, not for the scene's largest. Each
+tree.py), so a particle's candidates follow its own h, not the scene's largest; from the tree's
+leaf candidates each particle gets its own list (sphsim/neighbours/lists.py) of the j within
+support * max(L_i, L_j), L = (1 + SKIN) x its h limit, and the lists are kept from step to step
+(Verlet's idea) while every particle stays within 0.5 support SKIN limit of where they were cut
+and its h within its limit. On the settled 2D star (N = 1600, 1 thread) that took the step
+from 1.62 to 0.63 ms: candidates 84 -> 25 per particle in every pass, and a tree every many
+steps instead of every step. Each
 evaluation starts from h predicted by the continuity equation, dh/dt = -(h/(d rho)) drho/dt
 (computed in the force pass), and solves only the particles that need it: a particle whose h
 wants more room than its group's candidates allow is solved again, alone, with room grown 1.25x.
@@ -20,11 +26,14 @@ carried in snapshots, so a resumed run predicts what the uninterrupted one did.
 """
 from math import inf
 from time import perf_counter
+from typing import NamedTuple
 
 import numpy as np
 
-from sphsim._jit import jit_term
+from sphsim._jit import jit, jit_term
+from sphsim.neighbours.lists import neighbour_lists
 from sphsim.neighbours.tree import build_tree, candidate_ranges, node_limits
+from sphsim.scheme import BLOCK, ListTraversal
 from sphsim.smoothing import Reorder
 from sphsim.physics import variable_h
 
@@ -32,8 +41,13 @@ from sphsim.physics import variable_h
 # evaluation; a particle that needs more gets its group's room grown 1.25x and is solved again.
 SEARCH_MARGIN = 1.05
 GROWTH = 1.25
+# The lists reach (1 + SKIN) limit, so they serve while particles move less than
+# 0.5 * support * SKIN * limit from where they were cut (Smoothing.drift).
+SKIN = 0.1
 
 OMEGA = " * S.omega[i]"
+# The pair loops read per-particle lists cut from the tree's leaf candidates (neighbours/lists.py).
+TRAVERSAL = ListTraversal
 
 # status codes of the solve, per particle
 CONVERGED, AT_LIMIT, NOT_CONVERGED, AT_H_MIN = 0, 1, 2, 3
@@ -80,20 +94,21 @@ def density_source(dim, traversal):
             f"acc += m[j] * w\n"
             f"dacc += m[j] * ({dim}.0 * w + q * q * g)")
     hd = " * ".join(["hinv"] * dim)
+    args = (f"S, {traversal.ARGS}, todo, hlim, sigma, eta, tolerance, max_iterations, h_min, omega_floor, "
+            "status, iterations, h_next_out")
     return f'''
-@jit(parallel=True)
-def density(S, group_of, first, ranges, todo, hlim, sigma, eta, tolerance, max_iterations,
-            h_min, omega_floor, status, iterations, h_next_out):
-    """h_i, rho_i = sum_j m_j W(|x_i - x_j|, h_i) and Omega_i for the particles in todo."""
+@jit_term
+def density_rows(lo, hi, {args}):
+    """h_i, rho_i = sum_j m_j W(|x_i - x_j|, h_i) and Omega_i for the particles todo[lo:hi]."""
     x = S.x
     m = S.m
     rho = S.rho
     hh = S.h
     omega = S.omega
     eta_d = {" * ".join(["eta"] * dim)}
-    for t in prange(todo.shape[0]):
+    for t in range(lo, hi):
         i = todo[t]
-        h_limit = hlim[group_of[i]]
+        h_limit = hlim[i]
 {traversal.xi(8)}
         hi = min(max(hh[i], h_min), h_limit)
         lo = 0.0
@@ -125,6 +140,15 @@ def density(S, group_of, first, ranges, todo, hlim, sigma, eta, tolerance, max_i
         status[i] = flag
         h_next_out[i] = h_next
         iterations[i] += it
+
+
+@jit(parallel=True)
+def density({args}):
+    """density_rows over blocks of {BLOCK} particles of todo: both twins (sphsim._jit.Twins) then
+    run the same machine code for the pair sums, so one and two threads agree bitwise."""
+    n = todo.shape[0]
+    for b in prange((n + {BLOCK} - 1) // {BLOCK}):
+        density_rows(b * {BLOCK}, min(n, (b + 1) * {BLOCK}), {args})
 '''
 
 
@@ -163,16 +187,22 @@ class Smoothing:
         self.h_next = None
         self.rate_before = None   # the dh/dt before, in the last state's order, dt_before after it
         self.dt_before = None
-        self.iterations = dict(evaluations=0, particles=0, passes=0)   # totals, for benchmarks
+        # totals, for benchmarks: builds counts the evaluations that cut the lists afresh
+        self.iterations = dict(evaluations=0, particles=0, passes=0, builds=0)
         # The order of the h prediction: 2 (the default, module docstring), 1 (h + dt dh/dt from
         # the evaluated h: how it was before) or 0 (start from the last h): for measurements.
         self.predict = 2
+        self.anchor = None   # where the neighbour lists were cut (Anchor), in the state's order
+        self.lists = None
+        self._tree = None
+        self.last_order = None
 
     def carried(self):
         """What the next step's h prediction reads (in the last state's order)."""
         if self.dhdt is None:
             return {}
-        carried = {"dhdt": self.dhdt, "h_next": self.h_next}
+        carried = {"dhdt": self.dhdt, "h_next": self.h_next, "list_x": self.anchor.x,
+                   "list_limit": self.anchor.limit}
         if self._curvature() is not None:
             carried["d2hdt2"] = self.d2hdt2
         return carried
@@ -181,6 +211,9 @@ class Smoothing:
         for name in ("dhdt", "d2hdt2", "h_next"):
             if name in carried:
                 setattr(self, name, np.array(carried[name], dtype=np.float64))
+        if "list_x" in carried and "list_limit" in carried:
+            self.anchor = Anchor(x=np.array(carried["list_x"], dtype=np.float64),
+                                 limit=np.array(carried["list_limit"], dtype=np.float64))
 
     def _curvature(self):
         """d2h/dt2 of the last evaluation, from its dh/dt and the one before (None before two)."""
@@ -213,40 +246,116 @@ class Smoothing:
         predicted = self._predicted(S.h, dt)
         if predicted is not None:   # S is then the integrator's own state, whose h this writes
             S.h[:] = np.clip(predicted, p.h_min, p.h_max)
-        tree = build_tree(S.x, S.h, self.dim)
-        S = self.reorder(S, tree.order, overwritten)
         fits = self.dhdt is not None and self.dhdt.size == S.h.size
-        self.rate_before, self.dt_before = (self.dhdt[tree.order], dt) if fits else (None, None)
-        self.d2hdt2 = None
+        S, order, fresh = self._neighbours(S, overwritten)
         n = S.m.size
-        room = np.full(tree.leaves.size, SEARCH_MARGIN)
-        # never below h_min: a group whose h are all 0 (a state made by hand) still sees itself
-        # and can grow
-        hmax = np.maximum(tree.hmax, p.h_min)
         todo = np.arange(n)
         status = np.zeros(n, dtype=np.int8)
         iterations = np.zeros(n, dtype=np.int64)
         h_next = np.empty(n)   # every particle is in the first pass's todo
         t_density = 0.0
         while True:
-            lim = node_limits(tree.child, hmax, room, tree.leaves, p.h_max)
-            ranges = candidate_ranges(tree, lim, self.support, dim=self.dim)
-            hlim = lim[tree.leaves]
             t1 = perf_counter()
-            module.density(S, *ranges, todo, hlim, self.sigma, p.eta, p.tolerance,
+            module.density(S, *self.lists, todo, self.anchor.limit, self.sigma, p.eta, p.tolerance,
                            p.max_iterations, p.h_min, variable_h.OMEGA_FLOOR, status, iterations, h_next)
             t_density += perf_counter() - t1
-            todo = todo[(status[todo] == AT_LIMIT) & (hlim[ranges.group_of[todo]] < p.h_max)]
+            todo = todo[(status[todo] == AT_LIMIT) & (self.anchor.limit[todo] < p.h_max)]
             if not todo.size:
                 break
-            room[np.unique(ranges.group_of[todo])] *= GROWTH
+            if fresh:   # h wants more room than its list: grow it, and cut the lists again
+                limit = self.anchor.limit
+                limit[todo] = np.minimum(limit[todo] * GROWTH, p.h_max)
+                self.lists = self._lists(self._tree, S.x, limit)
+            else:       # lists from an earlier step: built afresh, and everyone solved again
+                S, again, fresh = self._build(S, overwritten)
+                order = again if order is None else order[again]
+                iterations = iterations[again]
+                todo = np.arange(n)
         self.timings["neighbours"] += perf_counter() - t0 - t_density
         self.timings["density"] += t_density
         self.iterations["evaluations"] += 1
         self.iterations["particles"] += n
         self.iterations["passes"] += int(iterations.sum())
         self.report = variable_h.report(status, S.ids, p)
+        self.rate_before = (self.dhdt if order is None else self.dhdt[order]) if fits else None
+        self.dt_before = dt if fits else None
+        self.d2hdt2 = None
         self.dhdt = np.zeros(n)
         self.h_next = h_next
-        self.last_order = tree.order
-        return S, (*ranges, self.sigma, self.support, self.dhdt)
+        self.last_order = order
+        return S, (*self.lists, self.sigma, self.support, self.dhdt)
+
+    def _neighbours(self, S, overwritten):
+        """(S, the order it was put in or None, whether the lists were built from S.x now).
+
+        The lists are kept from step to step while every particle stays within SKIN of where
+        they were cut and every h within its limit. A state from elsewhere of the same
+        particles (a resumed run's snapshot, with the anchor its run carried) gets the lists
+        that run had: the tree over the anchor positions gives them (and the order the state is
+        in already), so the resumed run is bitwise the uninterrupted one."""
+        a = self.anchor
+        if a is not None and a.x.shape == S.x.shape and _within(S.x, S.h, a.x, a.limit, self.drift):
+            if S is self.reorder.last:
+                return S, None, False
+            tree = build_tree(a.x, a.limit, self.dim, S.ids)
+            if _identity(tree.order):
+                S = self.reorder(S, tree.order, overwritten)   # into buffers of its own
+                self.lists = self._lists(tree, a.x, a.limit)
+                return S, None, False
+        return self._build(S, overwritten)
+
+    def _build(self, S, overwritten):
+        """Tree and lists from the positions now: S in tree order."""
+        p = self.params
+        tree = build_tree(S.x, S.h, self.dim, S.ids)
+        S = self.reorder(S, tree.order, overwritten)
+        # never below h_min: a particle whose h is 0 (a state made by hand) still sees itself
+        # and can grow
+        limit = np.minimum(np.maximum(S.h, p.h_min) * SEARCH_MARGIN, p.h_max)
+        self.anchor = Anchor(x=S.x.copy(), limit=limit)
+        self._tree = tree
+        self.lists = self._lists(tree, S.x, limit)
+        self.iterations["builds"] += 1
+        return S, tree.order, True
+
+    def _lists(self, tree, x, limit):
+        """Each particle's j within support * max(L_i, L_j), L = limit (1 + SKIN): every pair
+        inside a support while positions move less than `drift` and h stays within limit."""
+        reach = limit * (1.0 + SKIN)
+        ranges = candidate_ranges(tree, node_limits(tree, reach), self.support, dim=self.dim)
+        return neighbour_lists(ranges, x, self.support * reach, self.dim)
+
+    @property
+    def drift(self):
+        """How far, in units of its limit, a particle may move before the lists are cut again:
+        a pair then moves together by at most support * SKIN * max(limit_i, limit_j)."""
+        return 0.5 * self.support * SKIN
+
+
+class Anchor(NamedTuple):
+    """Where the neighbour lists were cut (positions, in the state's order) and each particle's
+    largest h they serve."""
+    x: np.ndarray       # (3, N)
+    limit: np.ndarray   # (N,)
+
+
+@jit
+def _within(x, h, anchor_x, limit, drift):
+    """Whether every particle is within drift * limit of its anchor and h within its limit."""
+    for i in range(x.shape[1]):
+        d2 = 0.0
+        for k in range(3):
+            d = x[k, i] - anchor_x[k, i]
+            d2 += d * d
+        reach = drift * limit[i]
+        if not (d2 <= reach * reach and h[i] <= limit[i]):
+            return False
+    return True
+
+
+@jit
+def _identity(order):
+    for i in range(order.shape[0]):
+        if order[i] != i:
+            return False
+    return True

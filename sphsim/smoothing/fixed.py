@@ -23,7 +23,7 @@ def density_source(dim, traversal):
     body = "w, g = kernel_all(sqrt(r2) * hinv)\nacc += m[j] * w"
     return f'''
 @jit(parallel=True)
-def density(S, group_of, first, ranges, h, wnorm):
+def density(S, {traversal.ARGS}, h, wnorm):
     """rho_i = sum_j m_j W(|x_i - x_j|, h), self term included (gather form)."""
     x = S.x
     m = S.m
