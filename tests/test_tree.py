@@ -94,3 +94,52 @@ def test_non_finite_positions_are_refused():
 
     with pytest.raises(CellListError, match="non-finite"):
         build_tree(padded(np.array([[0.0, np.nan, 1.0]])), np.ones(3), 1)
+
+
+@pytest.mark.parametrize("dim", [1, 2, 3])
+def test_neighbour_lists_hold_exactly_the_pairs_within_either_reach(dim):
+    """Cut from the leaf candidates: j is in i's list iff r_ij < max(reach_i, reach_j), in
+    increasing j, whatever the number of threads (h over 100x, a coincident pair)."""
+    import numba
+
+    from sphsim.neighbours.lists import neighbour_lists
+
+    rng = np.random.default_rng(20 + dim)
+    n = 500
+    x = padded(rng.random((dim, n)))
+    x[:, 1] = x[:, 0]
+    h = 0.3 * n ** (-1 / dim) * np.exp(rng.uniform(0.0, np.log(100.0), n))   # 0.3 - 30 spacings
+    tree = build_tree(x, h, dim)
+    xs, hs = x[:, tree.order], h[tree.order]
+    R = candidate_ranges(tree, node_limits(tree, hs), SUPPORT, dim=dim)
+    before = numba.get_num_threads()
+    try:
+        per_threads = []
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            per_threads.append(neighbour_lists(R, xs, SUPPORT * hs, dim))
+    finally:
+        numba.set_num_threads(before)
+    one, two = per_threads
+    assert np.array_equal(one.first, two.first) and np.array_equal(one.neighbours, two.neighbours)
+    r = np.sqrt(((xs[:dim, :, None] - xs[:dim, None, :]) ** 2).sum(axis=0))
+    want = r < SUPPORT * np.maximum(hs[:, None], hs[None, :])
+    for i in range(n):
+        assert np.array_equal(one.neighbours[one.first[i]:one.first[i + 1]], np.flatnonzero(want[i])), i
+
+
+def test_order_within_leaves_follows_the_keys_not_the_input_order():
+    """With the particle IDs as keys the tree order is a function of the particles alone: the
+    same particles given in another order come out in the same order (what lets a resumed run
+    rebuild its lists; tests/test_variable_h.py resumes bitwise)."""
+    rng = np.random.default_rng(8)
+    n = 700
+    x = padded(rng.random((2, n)))
+    x[:, 10:60] = x[:, [3]]   # an unsplittable leaf of 51 coincident particles
+    ids = rng.permutation(n) + 1000
+    shuffle = rng.permutation(n)
+    a = build_tree(x, np.ones(n), 2, ids)
+    b = build_tree(x[:, shuffle], np.ones(n), 2, ids[shuffle])
+    assert np.array_equal(ids[a.order], ids[shuffle][b.order])
+    plain = build_tree(x[:, shuffle], np.ones(n), 2)   # keys: the input order
+    assert not np.array_equal(ids[a.order], ids[shuffle][plain.order])

@@ -74,6 +74,46 @@ def test_grad_h_forces_match_reference(dim):
     np.testing.assert_allclose(unpermute(S, S.dudt), dudt, rtol=0, atol=1e-12 * np.abs(dudt).max())
 
 
+def test_kept_neighbour_lists_serve_until_particles_leave_their_skin():
+    """Lists cut at one set of positions hold every pair inside support * max(limit_i, limit_j)
+    after each particle moved up to its allowance (brute force). Moved less, the next evaluation
+    keeps them (no new tree, the order kept): rho against the O(N^2) sum at the new positions,
+    a against a fresh evaluation. Moved further, one particle makes it cut them again."""
+    sc = gas_scene(2)
+    forces = Forces(sc, derive(sc))
+    S = forces(clumpy_state(2, seed=3))
+    smoothing = forces.smoothing
+    smoothing.anchor = None   # cut again from the solved h (the first solve grew some limits to h)
+    S = forces(S)
+    builds, ids, lists, anchor = smoothing.iterations["builds"], S.ids.copy(), smoothing.lists, smoothing.anchor
+    allowance = smoothing.drift * anchor.limit
+    angle = np.random.default_rng(7).uniform(0, 2 * np.pi, S.m.size)
+    kick = np.array([np.cos(angle), np.sin(angle), 0 * angle])
+    x = anchor.x + 0.999 * allowance * kick
+    r = np.sqrt(((x[:2, :, None] - x[:2, None, :]) ** 2).sum(axis=0))
+    need = r < smoothing.support * np.maximum(anchor.limit[:, None], anchor.limit[None, :])
+    for i in range(S.m.size):
+        kept = lists.neighbours[lists.first[i]:lists.first[i + 1]]
+        assert np.all(np.diff(kept.astype(np.int64)) > 0)
+        assert np.setdiff1d(np.flatnonzero(need[i]), kept).size == 0, i
+
+    S.x[:] = anchor.x + 0.3 * allowance * kick
+    x, m = unpermute(S, S.x), unpermute(S, S.m)
+    fresh = Forces(sc, derive(sc))(new_particles(x.copy(), unpermute(S, S.v), m.copy(), unpermute(S, S.h),
+                                                 u=unpermute(S, S.u)))
+    S = forces(S)
+    assert smoothing.iterations["builds"] == builds and np.array_equal(S.ids, ids)
+    h = unpermute(S, S.h)
+    rho, _ = naive.density_at(x, m, h, "cubic_spline", 2)
+    np.testing.assert_allclose(unpermute(S, S.rho), rho, rtol=1e-12)
+    np.testing.assert_allclose(h, unpermute(fresh, fresh.h), rtol=1e-5)
+    scale = np.abs(fresh.a).max()
+    np.testing.assert_allclose(unpermute(S, S.a), unpermute(fresh, fresh.a), rtol=0, atol=1e-4 * scale)
+    S.x[0, 5] = anchor.x[0, 5] + 1.01 * allowance[5]
+    forces(S)
+    assert smoothing.iterations["builds"] == builds + 1
+
+
 def test_momentum_stays_at_round_off():
     sim = Simulation(scene(dim=2, effects=["pressure", "viscosity", "energy", "variable_h"],
                            eos={"kind": "ideal_gas", "gamma": 5 / 3}, kernel={"kind": "cubic_spline"},
