@@ -44,6 +44,7 @@ GROWTH = 1.25
 # The lists reach (1 + SKIN) limit, so they serve while particles move less than
 # 0.5 * support * SKIN * limit from where they were cut (Smoothing.drift).
 SKIN = 0.1
+GROWTH_STEPS = 4
 
 OMEGA = " * S.omega[i]"
 # The pair loops read per-particle lists cut from the tree's leaf candidates (neighbours/lists.py).
@@ -247,7 +248,7 @@ class Smoothing:
         if predicted is not None:   # S is then the integrator's own state, whose h this writes
             S.h[:] = np.clip(predicted, p.h_min, p.h_max)
         fits = self.dhdt is not None and self.dhdt.size == S.h.size
-        S, order, fresh = self._neighbours(S, overwritten)
+        S, order, fresh = self._neighbours(S, overwritten, dt)
         n = S.m.size
         todo = np.arange(n)
         status = np.zeros(n, dtype=np.int8)
@@ -267,7 +268,7 @@ class Smoothing:
                 limit[todo] = np.minimum(limit[todo] * GROWTH, p.h_max)
                 self.lists = self._lists(self._tree, S.x, limit)
             else:       # lists from an earlier step: built afresh, and everyone solved again
-                S, again, fresh = self._build(S, overwritten)
+                S, again, fresh = self._build(S, overwritten, dt)
                 order = again if order is None else order[again]
                 iterations = iterations[again]
                 todo = np.arange(n)
@@ -285,7 +286,7 @@ class Smoothing:
         self.last_order = order
         return S, (*self.lists, self.sigma, self.support, self.dhdt)
 
-    def _neighbours(self, S, overwritten):
+    def _neighbours(self, S, overwritten, dt):
         """(S, the order it was put in or None, whether the lists were built from S.x now).
 
         The lists are kept from step to step while every particle stays within SKIN of where
@@ -302,16 +303,21 @@ class Smoothing:
                 S = self.reorder(S, tree.order, overwritten)   # into buffers of its own
                 self.lists = self._lists(tree, a.x, a.limit)
                 return S, None, False
-        return self._build(S, overwritten)
+        return self._build(S, overwritten, dt)
 
-    def _build(self, S, overwritten):
+    def _build(self, S, overwritten, dt):
         """Tree and lists from the positions now: S in tree order."""
         p = self.params
         tree = build_tree(S.x, S.h, self.dim, S.ids)
+        growing = self.dhdt is not None and self.dhdt.size == S.h.size and dt
         S = self.reorder(S, tree.order, overwritten)
         # never below h_min: a particle whose h is 0 (a state made by hand) still sees itself
         # and can grow
-        limit = np.minimum(np.maximum(S.h, p.h_min) * SEARCH_MARGIN, p.h_max)
+        h = np.maximum(S.h, p.h_min)
+        limit = h * SEARCH_MARGIN
+        if growing:   # room for GROWTH_STEPS more steps of a growing h
+            limit = np.maximum(limit, h + (GROWTH_STEPS * dt) * self.dhdt[tree.order])
+        limit = np.minimum(limit, p.h_max)
         self.anchor = Anchor(x=S.x.copy(), limit=limit)
         self._tree = tree
         self.lists = self._lists(tree, S.x, limit)
