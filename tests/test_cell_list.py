@@ -84,3 +84,48 @@ def test_non_finite_positions_are_refused():
     x = padded(np.array([[0.0, np.nan, 1.0]]))
     with pytest.raises(CellListError, match="non-finite"):
         build_cells(x, 1, 0.1)
+
+
+def test_bounds_are_numpy_min_and_max_nan_included_on_any_thread_count():
+    """The chunked parallel bounds: the exact per-axis min and max, NaN wherever numpy gives it
+    (a NaN in the first, a middle or the last chunk), and N smaller than the chunk count."""
+    import numba
+
+    from sphsim.neighbours.cell_list import _bounds
+
+    rng = np.random.default_rng(3)
+    cases = [rng.normal(size=(2, 10_001)), rng.normal(size=(3, 5))]
+    for where in (0, 4_999, 10_000):
+        x = rng.normal(size=(2, 10_001))
+        x[1, where] = np.nan
+        cases.append(x)
+    before = numba.get_num_threads()
+    try:
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            for x in cases:
+                lo, hi = _bounds(x)
+                np.testing.assert_array_equal(lo, x.min(axis=1))
+                np.testing.assert_array_equal(hi, x.max(axis=1))
+    finally:
+        numba.set_num_threads(before)
+
+
+def test_dense_counting_sort_is_the_same_in_any_number_of_chunks():
+    """Each thread counts and places a block of particles: the sort is stable, so order, cells
+    and rows do not depend on how many blocks (threads) there are."""
+    from sphsim.neighbours.cell_list import _dense_cells
+
+    rng = np.random.default_rng(9)
+    shape = np.array([40, 30, 1], dtype=np.int64)
+    keys = rng.integers(0, 40 * 30, 5_000)
+    keys[:100] = keys[0]   # a crowded cell
+    results = []
+    for chunks in (1, 2, 3, 7):
+        start = np.zeros(40 * 30 + 1, dtype=np.int64)
+        results.append((*_dense_cells(keys, shape, start, 2, chunks), start))
+    order = results[0][0]
+    assert np.array_equal(order, np.argsort(keys, kind="stable"))
+    for other in results[1:]:
+        for a, b in zip(results[0], other):
+            assert np.array_equal(a, b)

@@ -12,8 +12,8 @@ putting a gap between non-neighbouring ones, so the search is unchanged and memo
 """
 from typing import NamedTuple
 
+import numba
 import numpy as np
-
 from numba import prange
 
 from sphsim._jit import jit, jit_term
@@ -51,7 +51,7 @@ def build_cells(x, dim, cell_size):
         keys = _dense_keys(x, lo, inv_size, shape, dim)
         # The grid's one counter per cell is allocated here, in NumPy, where it can be measured.
         start = np.zeros(extent[0] * extent[1] * extent[2] + 1, dtype=np.int64)
-        order, cell_of, rows = _dense_cells(keys, shape, start, dim)
+        order, cell_of, rows = _dense_cells(keys, shape, start, dim, numba.get_num_threads())
         return Cells(order=order, cell_of=cell_of, rows=rows)
     coords = _floor_coords(x[:dim], lo, inv_size)
     if n_grid >= _KEY_LIMIT:
@@ -85,23 +85,47 @@ def _checked_bounds(x, cell_size):
     return lo, hi
 
 
-@jit
+# _bounds works in this many chunks whatever the number of threads (min and max are exact, so
+# the chunking changes no bit): serial, it took 3.6-5.3 ms of the 1e6-particle 2D step's ~30 ms
+# neighbour search.
+_BOUND_CHUNKS = 64
+
+
+@jit(parallel=True)
 def _bounds(x):
-    """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max; serial:
-    numba's parallel min reduction drops NaN). Plain loops: numba compiling np.min and np.max
-    took 0.7 s of a cold start."""
-    lo = np.empty(x.shape[0])
-    hi = np.empty(x.shape[0])
-    for k in range(x.shape[0]):
-        a = x[k, 0] if x.shape[1] else np.nan
-        b = a
-        for i in range(x.shape[1]):
-            v = x[k, i]
-            if v != v:
-                a = b = v
-                break
-            a = v if v < a else a
-            b = v if v > b else b
+    """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max; numba's
+    own parallel min reduction drops NaN). Plain loops: numba compiling np.min and np.max took
+    0.7 s of a cold start."""
+    dim, n = x.shape[0], x.shape[1]
+    chunks = min(_BOUND_CHUNKS, max(n, 1))
+    part_lo = np.empty((chunks, dim))
+    part_hi = np.empty((chunks, dim))
+    for c in prange(chunks):
+        begin, end = c * n // chunks, (c + 1) * n // chunks
+        for k in range(dim):
+            a = x[k, begin] if end > begin else np.inf
+            b = x[k, begin] if end > begin else -np.inf
+            for i in range(begin, end):
+                v = x[k, i]
+                if v != v:
+                    a = b = v
+                    break
+                a = v if v < a else a
+                b = v if v > b else b
+            part_lo[c, k] = a
+            part_hi[c, k] = b
+    lo = np.empty(dim)
+    hi = np.empty(dim)
+    for k in range(dim):
+        a = np.nan if n == 0 else np.inf
+        b = np.nan if n == 0 else -np.inf
+        for c in range(chunks):
+            u, w = part_lo[c, k], part_hi[c, k]
+            if u != u or a != a:
+                a = b = np.nan
+                continue
+            a = min(a, u)
+            b = max(b, w)
         lo[k] = a
         hi[k] = b
     return lo, hi
@@ -144,32 +168,45 @@ def _keys(coords, extent):
     return keys
 
 
-@jit
-def _dense_cells(keys, extent, start, dim):
+@jit(parallel=True)
+def _dense_cells(keys, extent, start, dim, chunks):
     """Counting sort by key, then each occupied cell's 3^(d-1) neighbour rows along x as particle
     ranges, O(1) each through the start offsets: (order, cell index of each sorted particle,
     rows (n_cells, 3^(d-1), 2)). start (n_keys + 1 zeros) becomes each key's start offset.
+    The particles go in `chunks` consecutive blocks, each counted and placed by one thread; the
+    sort is stable, so the order is the same for any number of chunks (threads).
     One function, not three: each compiled function costs a cold start ~0.5 s on its own."""
     n, n_keys = keys.shape[0], start.shape[0] - 1
-    for i in range(n):
-        start[keys[i] + 1] += 1
-    for k in range(n_keys):
-        start[k + 1] += start[k]
-    fill = start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        order[fill[keys[i]]] = i
-        fill[keys[i]] += 1
+    counts = np.zeros((chunks, n_keys), dtype=np.int64)
+    for chunk in prange(chunks):
+        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+            counts[chunk, keys[i]] += 1
     n_cells = 0
+    for k in range(n_keys):   # counts -> each chunk's first slot within the key
+        total = 0
+        for chunk in range(chunks):
+            here = counts[chunk, k]
+            counts[chunk, k] = total
+            total += here
+        start[k + 1] = start[k] + total
+        n_cells += total > 0
+    order = np.empty(n, dtype=np.int64)
+    for chunk in prange(chunks):
+        for i in range(chunk * n // chunks, (chunk + 1) * n // chunks):
+            k = keys[i]
+            order[start[k] + counts[chunk, k]] = i
+            counts[chunk, k] += 1
+    cell_index = np.empty(n_keys, dtype=np.int64)
+    occupied = 0
     for k in range(n_keys):
-        if start[k + 1] > start[k]:
-            n_cells += 1
+        cell_index[k] = occupied
+        occupied += start[k + 1] > start[k]
     nx, ny = extent[0], extent[1]
     rows = np.empty((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
     cell_of = np.empty(n, dtype=np.int64)
-    c = 0
-    for k in range(n_keys):
+    for k in prange(n_keys):
         if start[k + 1] > start[k]:
+            c = cell_index[k]
             _row_key_ranges(k % nx, (k // nx) % ny, k // (nx * ny), extent, dim, rows[c])
             for r in range(rows.shape[1]):   # key ranges -> particle ranges (an empty row: 0, 0)
                 first, last = rows[c, r, 0], rows[c, r, 1]
@@ -177,7 +214,6 @@ def _dense_cells(keys, extent, start, dim):
                 rows[c, r, 1] = start[last + 1] if first >= 0 else 0
             for s in range(start[k], start[k + 1]):
                 cell_of[s] = c
-            c += 1
     return order, cell_of, rows
 
 
