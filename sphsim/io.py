@@ -53,7 +53,8 @@ SUPPORT_ATTR, KERNEL_ATTR, EXACT_H = "KernelSupportRadius", "KernelName", "Kerne
 # What a run carries beyond the state, written when it has it: what adaptive smoothing predicts
 # the next step's h from (without it a resumed run would agree only to the h tolerance).
 EXTRA_FIELDS = {"SmoothingLengthRate": "dhdt", "SmoothingLengthRateOfRate": "d2hdt2",
-                "SmoothingLengthNext": "h_next", "NeighbourListSmoothingLimit": "list_limit"}
+                "SmoothingLengthNext": "h_next", "NeighbourListSmoothingLimit": "list_limit",
+                "NeighbourListSlack": "list_slack"}
 # ... and vectors (N x 3 in the file): where adaptive smoothing cut its neighbour lists, which
 # it keeps for several steps (a resumed run rebuilds the same lists from them).
 EXTRA_VECTORS = {"NeighbourListCoordinates": "list_x"}

@@ -98,8 +98,9 @@ def test_non_finite_positions_are_refused():
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
 def test_neighbour_lists_hold_exactly_the_pairs_within_either_reach(dim):
-    """Cut from the leaf candidates: j is in i's list iff r_ij < max(reach_i, reach_j), in
-    increasing j, whatever the number of threads (h over 100x, a coincident pair)."""
+    """Cut from the leaf candidates: j is in i's list iff r_ij < max(reach_i, reach_j) + slack_i
+    + slack_j, in increasing j, whatever the number of threads (h over 100x, slack up to 0.3 h,
+    a coincident pair)."""
     import numba
 
     from sphsim.neighbours.lists import neighbour_lists
@@ -111,19 +112,21 @@ def test_neighbour_lists_hold_exactly_the_pairs_within_either_reach(dim):
     h = 0.3 * n ** (-1 / dim) * np.exp(rng.uniform(0.0, np.log(100.0), n))   # 0.3 - 30 spacings
     tree = build_tree(x, h, dim)
     xs, hs = x[:, tree.order], h[tree.order]
-    R = candidate_ranges(tree, node_limits(tree, hs), SUPPORT, dim=dim)
+    slack = 0.3 * hs * rng.random(n)
+    R = candidate_ranges(tree, node_limits(tree, hs), SUPPORT, dim=dim, slack=node_limits(tree, slack))
     before = numba.get_num_threads()
     try:
         per_threads = []
         for threads in (1, 2):
             numba.set_num_threads(threads)
-            per_threads.append(neighbour_lists(R, xs, SUPPORT * hs, dim))
+            per_threads.append(neighbour_lists(R, xs, SUPPORT * hs, slack, dim))
     finally:
         numba.set_num_threads(before)
     one, two = per_threads
     assert np.array_equal(one.first, two.first) and np.array_equal(one.neighbours, two.neighbours)
     r = np.sqrt(((xs[:dim, :, None] - xs[:dim, None, :]) ** 2).sum(axis=0))
-    want = r < SUPPORT * np.maximum(hs[:, None], hs[None, :])
+    want = r < SUPPORT * np.maximum(hs[:, None], hs[None, :]) + slack[:, None] + slack[None, :]
+    assert want.sum() > (r < SUPPORT * np.maximum(hs[:, None], hs[None, :])).sum()   # the slack counts
     for i in range(n):
         assert np.array_equal(one.neighbours[one.first[i]:one.first[i + 1]], np.flatnonzero(want[i])), i
 

@@ -76,7 +76,7 @@ def test_grad_h_forces_match_reference(dim):
 
 def test_kept_neighbour_lists_serve_until_particles_leave_their_skin():
     """Lists cut at one set of positions hold every pair inside support * max(limit_i, limit_j)
-    after each particle moved up to its allowance (brute force). Moved less, the next evaluation
+    after each particle moved up to its allowance, its slack (brute force). Moved less, the next evaluation
     keeps them (no new tree, the order kept): rho against the O(N^2) sum at the new positions,
     a against a fresh evaluation. Moved further, one particle makes it cut them again."""
     sc = gas_scene(2)
@@ -86,7 +86,7 @@ def test_kept_neighbour_lists_serve_until_particles_leave_their_skin():
     smoothing.anchor = None   # cut again from the solved h (the first solve grew some limits to h)
     S = forces(S)
     builds, ids, lists, anchor = smoothing.iterations["builds"], S.ids.copy(), smoothing.lists, smoothing.anchor
-    allowance = smoothing.drift * anchor.limit
+    allowance = anchor.slack
     angle = np.random.default_rng(7).uniform(0, 2 * np.pi, S.m.size)
     kick = np.array([np.cos(angle), np.sin(angle), 0 * angle])
     x = anchor.x + 0.999 * allowance * kick

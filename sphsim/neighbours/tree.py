@@ -195,22 +195,25 @@ def _node_limits(child, start, end, limit):
     return lim
 
 
-def candidate_ranges(tree, lim, support, symmetric=True, dim=3):
+def candidate_ranges(tree, lim, support, symmetric=True, dim=3, slack=None):
     """Ranges for every leaf: the leaves within support * max(lim_G, lim_N) of it (or support *
-    lim_G alone when `symmetric` is False: the gather of a density sum needs only i's own h).
+    lim_G alone when `symmetric` is False: the gather of a density sum needs only i's own h),
+    plus slack_G + slack_N (per node, like lim: how far its particles may move while the
+    candidates serve; default none).
     One walk writes into a slab of `capacity` ranges per leaf; leaves that overflow it are walked
     again into an exact-size slab (rare: the capacity follows the largest count seen)."""
     global _capacity
     n_leaves = tree.leaves.size
+    slack = np.zeros_like(lim) if slack is None else slack
     slab = np.empty((n_leaves, _capacity, 2), dtype=np.int64)
-    counts = _walk_all(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves, support,
+    counts = _walk_all(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, slack, tree.leaves, support,
                        symmetric, tree.depth + 2, dim, slab)
     widest = int(counts.max()) if n_leaves else 0
     if widest > _capacity:
         _capacity = widest + 8
         slab = np.empty((n_leaves, _capacity, 2), dtype=np.int64)
-        counts = _walk_all(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, tree.leaves, support,
-                           symmetric, tree.depth + 2, dim, slab)
+        counts = _walk_all(tree.start, tree.end, tree.child, tree.lo, tree.hi, lim, slack, tree.leaves,
+                           support, symmetric, tree.depth + 2, dim, slab)
     first = np.zeros(n_leaves + 1, dtype=np.int64)
     np.cumsum(counts, out=first[1:])
     return Ranges(group_of=tree.group_of, first=first, ranges=_compact(slab, counts, first))
@@ -230,10 +233,10 @@ def _near(lo, hi, g, k, reach, dim):
 
 
 @jit(parallel=True)
-def _walk_all(start, end, child, lo, hi, lim, leaves, support, symmetric, stack_size, dim, slab):
+def _walk_all(start, end, child, lo, hi, lim, slack, leaves, support, symmetric, stack_size, dim, slab):
     counts = np.zeros(leaves.shape[0], dtype=np.int64)
     for g in prange(leaves.shape[0]):
-        counts[g] = _walk(start, end, child, lo, hi, lim, leaves[g], support, symmetric, stack_size, dim,
+        counts[g] = _walk(start, end, child, lo, hi, lim, slack, leaves[g], support, symmetric, stack_size, dim,
                           slab[g])
     return counts
 
@@ -249,7 +252,7 @@ def _compact(slab, counts, first):
 
 
 @jit
-def _walk(start, end, child, lo, hi, lim, leaf, support, symmetric, stack_size, dim, out):
+def _walk(start, end, child, lo, hi, lim, slack, leaf, support, symmetric, stack_size, dim, out):
     """Depth-first, left child first: leaves come by increasing index, so touching ranges merge.
     Writes the ranges into out while they fit; returns how many there are."""
     stack = np.empty(stack_size, dtype=np.int64)
@@ -258,11 +261,12 @@ def _walk(start, end, child, lo, hi, lim, leaf, support, symmetric, stack_size, 
     n = 0
     last_end = -1
     own = lim[leaf]
+    own_slack = slack[leaf]
     capacity = out.shape[0]
     while top > 0:
         top -= 1
         k = stack[top]
-        reach = support * (max(own, lim[k]) if symmetric else own)
+        reach = support * (max(own, lim[k]) if symmetric else own) + own_slack + slack[k]
         if not _near(lo, hi, leaf, k, reach, dim):
             continue
         c = child[k]

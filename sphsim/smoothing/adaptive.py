@@ -7,11 +7,12 @@ iteration one pass over the particle's candidates; the forces carry the grad-h f
 Neighbours come from a kd-tree whose nodes carry their largest allowed h (sphsim/neighbours/
 tree.py), so a particle's candidates follow its own h, not the scene's largest; from the tree's
 leaf candidates each particle gets its own list (sphsim/neighbours/lists.py) of the j within
-support * max(L_i, L_j), L = (1 + SKIN) x its h limit, and the lists are kept from step to step
-(Verlet's idea) while every particle stays within 0.5 support SKIN limit of where they were cut
-and its h within its limit. On the settled 2D star (N = 1600, 1 thread) that took the step
-from 1.62 to 0.63 ms: candidates 84 -> 25 per particle in every pass, and a tree every many
-steps instead of every step. Each
+support * max(limit_i, limit_j) + slack_i + slack_j (limit: the largest h it serves; slack: how
+far the particle may move, SKIN of its support or MOTION_STEPS steps at its speed), and the
+lists are kept from step to step (Verlet's idea) while every particle stays within its slack of
+where they were cut and its h within its limit. Settled 2D star (N = 1600, 1 thread): the step
+1.62 -> 0.64 ms, candidates 84 -> 22 per particle in every pass and a tree every 25-50 steps;
+random cloud (N = 2e4, 2 threads): a tree every 2.4 steps. Each
 evaluation starts from h predicted by the continuity equation, dh/dt = -(h/(d rho)) drho/dt
 (computed in the force pass), and solves only the particles that need it: a particle whose h
 wants more room than its group's candidates allow is solved again, alone, with room grown 1.25x.
@@ -41,9 +42,10 @@ from sphsim.physics import variable_h
 # evaluation; a particle that needs more gets its group's room grown 1.25x and is solved again.
 SEARCH_MARGIN = 1.05
 GROWTH = 1.25
-# The lists reach (1 + SKIN) limit, so they serve while particles move less than
-# 0.5 * support * SKIN * limit from where they were cut (Smoothing.drift).
-SKIN = 0.1
+# Each particle may move 0.5 * support * SKIN * limit from where the lists were cut, or
+# MOTION_STEPS steps at its speed where that is further (Smoothing._build).
+SKIN = 0.05
+MOTION_STEPS = 3
 GROWTH_STEPS = 4
 
 OMEGA = " * S.omega[i]"
@@ -203,7 +205,7 @@ class Smoothing:
         if self.dhdt is None:
             return {}
         carried = {"dhdt": self.dhdt, "h_next": self.h_next, "list_x": self.anchor.x,
-                   "list_limit": self.anchor.limit}
+                   "list_limit": self.anchor.limit, "list_slack": self.anchor.slack}
         if self._curvature() is not None:
             carried["d2hdt2"] = self.d2hdt2
         return carried
@@ -212,9 +214,9 @@ class Smoothing:
         for name in ("dhdt", "d2hdt2", "h_next"):
             if name in carried:
                 setattr(self, name, np.array(carried[name], dtype=np.float64))
-        if "list_x" in carried and "list_limit" in carried:
-            self.anchor = Anchor(x=np.array(carried["list_x"], dtype=np.float64),
-                                 limit=np.array(carried["list_limit"], dtype=np.float64))
+        if all(name in carried for name in ("list_x", "list_limit", "list_slack")):
+            self.anchor = Anchor(*[np.array(carried[name], dtype=np.float64)
+                                   for name in ("list_x", "list_limit", "list_slack")])
 
     def _curvature(self):
         """d2h/dt2 of the last evaluation, from its dh/dt and the one before (None before two)."""
@@ -266,7 +268,7 @@ class Smoothing:
             if fresh:   # h wants more room than its list: grow it, and cut the lists again
                 limit = self.anchor.limit
                 limit[todo] = np.minimum(limit[todo] * GROWTH, p.h_max)
-                self.lists = self._lists(self._tree, S.x, limit)
+                self.lists = self._lists(self._tree, S.x, limit, self.anchor.slack)
             else:       # lists from an earlier step: built afresh, and everyone solved again
                 S, again, fresh = self._build(S, overwritten, dt)
                 order = again if order is None else order[again]
@@ -289,19 +291,19 @@ class Smoothing:
     def _neighbours(self, S, overwritten, dt):
         """(S, the order it was put in or None, whether the lists were built from S.x now).
 
-        The lists are kept from step to step while every particle stays within SKIN of where
-        they were cut and every h within its limit. A state from elsewhere of the same
+        The lists are kept from step to step while every particle stays within its slack of
+        where they were cut and every h within its limit. A state from elsewhere of the same
         particles (a resumed run's snapshot, with the anchor its run carried) gets the lists
         that run had: the tree over the anchor positions gives them (and the order the state is
         in already), so the resumed run is bitwise the uninterrupted one."""
         a = self.anchor
-        if a is not None and a.x.shape == S.x.shape and _within(S.x, S.h, a.x, a.limit, self.drift):
+        if a is not None and a.x.shape == S.x.shape and _within(S.x, S.h, a.x, a.limit, a.slack):
             if S is self.reorder.last:
                 return S, None, False
             tree = build_tree(a.x, a.limit, self.dim, S.ids)
             if _identity(tree.order):
                 S = self.reorder(S, tree.order, overwritten)   # into buffers of its own
-                self.lists = self._lists(tree, a.x, a.limit)
+                self.lists = self._lists(tree, a.x, a.limit, a.slack)
                 return S, None, False
         return self._build(S, overwritten, dt)
 
@@ -318,43 +320,45 @@ class Smoothing:
         if growing:   # room for GROWTH_STEPS more steps of a growing h
             limit = np.maximum(limit, h + (GROWTH_STEPS * dt) * self.dhdt[tree.order])
         limit = np.minimum(limit, p.h_max)
-        self.anchor = Anchor(x=S.x.copy(), limit=limit)
+        # How far each particle may move before the lists are cut again: SKIN of its limit's
+        # support, or MOTION_STEPS steps at its speed where that is further (random cloud: a
+        # tree every 1.9 steps with SKIN alone at 0.1, every 2.4 with both; SKIN 0.05 then
+        # gives shorter lists at no more trees: 2.14 -> 1.32-1.41 x fixed h per step)
+        slack = (0.5 * SKIN * self.support) * limit
+        if dt:
+            slack = np.maximum(slack, (MOTION_STEPS * dt) * np.sqrt(np.einsum("ki,ki->i", S.v, S.v)))
+        self.anchor = Anchor(x=S.x.copy(), limit=limit, slack=slack)
         self._tree = tree
-        self.lists = self._lists(tree, S.x, limit)
+        self.lists = self._lists(tree, S.x, limit, slack)
         self.iterations["builds"] += 1
         return S, tree.order, True
 
-    def _lists(self, tree, x, limit):
-        """Each particle's j within support * max(L_i, L_j), L = limit (1 + SKIN): every pair
-        inside a support while positions move less than `drift` and h stays within limit."""
-        reach = limit * (1.0 + SKIN)
-        ranges = candidate_ranges(tree, node_limits(tree, reach), self.support, dim=self.dim)
-        return neighbour_lists(ranges, x, self.support * reach, self.dim)
-
-    @property
-    def drift(self):
-        """How far, in units of its limit, a particle may move before the lists are cut again:
-        a pair then moves together by at most support * SKIN * max(limit_i, limit_j)."""
-        return 0.5 * self.support * SKIN
+    def _lists(self, tree, x, limit, slack):
+        """Each particle's j within support * max(limit_i, limit_j) + slack_i + slack_j: every
+        pair inside a support while each particle moves less than its slack and h stays within
+        its limit (r_ij then changed by at most slack_i + slack_j)."""
+        ranges = candidate_ranges(tree, node_limits(tree, limit), self.support, dim=self.dim,
+                                  slack=node_limits(tree, slack))
+        return neighbour_lists(ranges, x, self.support * limit, slack, self.dim)
 
 
 class Anchor(NamedTuple):
-    """Where the neighbour lists were cut (positions, in the state's order) and each particle's
-    largest h they serve."""
+    """Where the neighbour lists were cut (positions, in the state's order), each particle's
+    largest h they serve and how far it may move before they are cut again."""
     x: np.ndarray       # (3, N)
     limit: np.ndarray   # (N,)
+    slack: np.ndarray   # (N,)
 
 
 @jit
-def _within(x, h, anchor_x, limit, drift):
-    """Whether every particle is within drift * limit of its anchor and h within its limit."""
+def _within(x, h, anchor_x, limit, slack):
+    """Whether every particle is within its slack of its anchor and h within its limit."""
     for i in range(x.shape[1]):
         d2 = 0.0
         for k in range(3):
             d = x[k, i] - anchor_x[k, i]
             d2 += d * d
-        reach = drift * limit[i]
-        if not (d2 <= reach * reach and h[i] <= limit[i]):
+        if not (d2 <= slack[i] * slack[i] and h[i] <= limit[i]):
             return False
     return True
 
