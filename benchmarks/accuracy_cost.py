@@ -23,6 +23,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from sphsim._figure import subplots
 from sphsim.sweep import execute, load_sweep, points, run_sweep
 from sphsim.sweep import plot as sweep_plot
 from sphsim.sweep.runner import connect
@@ -193,8 +194,7 @@ def mark_count_axis(mine):
 
 
 def draw(out, path, rows):
-    plt = sweep_plot._plt()
-    fig, axes = plt.subplots(1, len(CASES), figsize=(15, 6.2), constrained_layout=True)
+    fig, axes = subplots(1, len(CASES), figsize=(15, 6.2), constrained_layout=True)
     for ax, (case, (_, _, _, title)) in zip(axes, CASES.items()):
         panel(ax, [r for r in rows if r["case"] == case], title)
     fig.savefig(path, dpi=100)

@@ -15,7 +15,7 @@ where they were cut and its h within its limit. Settled 2D star (N = 1600, 1 thr
 random cloud (N = 2e4, 2 threads): a tree every 2.4 steps. Each
 evaluation starts from h predicted by the continuity equation, dh/dt = -(h/(d rho)) drho/dt
 (computed in the force pass), and solves only the particles that need it: a particle whose h
-wants more room than its group's candidates allow is solved again, alone, with room grown 1.25x.
+wants more room than its list serves is solved again, alone, with its limit grown 1.25x.
 
 The prediction is second order: h + dt dh/dt + dt^2/2 d2h/dt2, d2h/dt2 from the last two
 evaluations' dh/dt, and it starts from where the last solve's final Newton step pointed (that
@@ -38,8 +38,8 @@ from sphsim.scheme import BLOCK, ListTraversal
 from sphsim.smoothing import Reorder
 from sphsim.physics import variable_h
 
-# Candidates cover 1.05x each group's largest predicted h: room for h to settle within an
-# evaluation; a particle that needs more gets its group's room grown 1.25x and is solved again.
+# Lists serve 1.05x each particle's predicted h: room for h to settle within an evaluation; a
+# particle that needs more gets its limit grown 1.25x, the lists cut again, and is solved again.
 SEARCH_MARGIN = 1.05
 GROWTH = 1.25
 # Each particle may move 0.5 * support * SKIN * limit from where the lists were cut, or
@@ -89,9 +89,9 @@ def newton_update(h, lo, up, rho, drho_dh, rho_h, dim, tolerance, h_min, h_limit
 
 
 def density_source(dim, traversal):
-    # Most candidates lie outside the support (the group's candidates cover its largest h, with
-    # room to grow), where the kernel is 0: evaluated anyway, with no branch the loop vectorises
-    # (measured on the settled 2D star, N = 1600, 1 thread: 1.5x faster than a test on r^2 first).
+    # A list holds some j outside i's support (it serves the larger h of each pair, with room to
+    # move and grow), where the kernel is 0: evaluated anyway, with no test on r^2 first (with
+    # the tree's leaf candidates that measured 1.5x faster on the settled 2D star).
     body = (f"q = sqrt(r2) * hinv\n"
             f"w, g = kernel(q)\n"
             f"acc += m[j] * w\n"
@@ -201,7 +201,8 @@ class Smoothing:
         self.last_order = None
 
     def carried(self):
-        """What the next step's h prediction reads (in the last state's order)."""
+        """What the next step reads: its h prediction's inputs and where the kept lists were cut
+        (in the last state's order)."""
         if self.dhdt is None:
             return {}
         carried = {"dhdt": self.dhdt, "h_next": self.h_next, "list_x": self.anchor.x,
