@@ -1,0 +1,39 @@
+"""The benchmark scripts' own analysis and figures, from the study's shipped table (docs/): the
+part of a benchmark that runs after minutes of runs must not be the part that fails."""
+import csv
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def accuracy_cost(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    import accuracy_cost
+
+    yield accuracy_cost
+    sys.modules.pop("accuracy_cost", None)
+
+
+def shipped_rows():
+    numeric = {"n": int, "neighbours": float, "cfl": float, "error": float, "wall_s": float}
+    with open(ROOT / "docs" / "accuracy_cost.csv") as f:
+        return [{k: numeric.get(k, str)(v) for k, v in row.items()} for row in csv.DictReader(f)]
+
+
+def test_accuracy_cost_reports_and_draws_the_shipped_study(accuracy_cost, tmp_path, capsys):
+    """Its table, cheapest settings and convergence rates, and its three-panel figure, from the
+    rows in docs/accuracy_cost.csv (what README's tables quote)."""
+    rows = shipped_rows()
+    assert {r["case"] for r in rows} == set(accuracy_cost.CASES)
+    accuracy_cost.report(rows)
+    printed = capsys.readouterr().out
+    sod = accuracy_cost.cheapest([r for r in rows if r["case"] == "sod"], 0.001)
+    assert f"error {sod['error']:.3%} in {sod['wall_s']:.2f} s" in printed
+    assert "static_2d  wendland_c4         auto    fixed h     p = 0.93" in printed
+    path = tmp_path / "accuracy_cost.png"
+    accuracy_cost.draw(tmp_path, path, rows)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 50_000
