@@ -87,11 +87,12 @@ def test_non_finite_positions_are_refused():
 
 
 def test_bounds_are_numpy_min_and_max_nan_included_on_any_thread_count():
-    """The chunked parallel bounds: the exact per-axis min and max, NaN wherever numpy gives it
-    (a NaN in the first, a middle or the last chunk), and N smaller than the chunk count."""
+    """The serial and the chunked parallel bounds: the exact per-axis min and max, NaN wherever
+    numpy gives it (a NaN in the first, a middle or the last chunk), and N smaller than the
+    chunk count."""
     import numba
 
-    from sphsim.neighbours.cell_list import _bounds
+    from sphsim.neighbours.cell_list import _bounds, _bounds_parallel
 
     rng = np.random.default_rng(3)
     cases = [rng.normal(size=(2, 10_001)), rng.normal(size=(3, 5))]
@@ -104,26 +105,28 @@ def test_bounds_are_numpy_min_and_max_nan_included_on_any_thread_count():
         for threads in (1, 2):
             numba.set_num_threads(threads)
             for x in cases:
-                lo, hi = _bounds(x)
-                np.testing.assert_array_equal(lo, x.min(axis=1))
-                np.testing.assert_array_equal(hi, x.max(axis=1))
+                for bounds in (_bounds, _bounds_parallel):
+                    lo, hi = bounds(x)
+                    np.testing.assert_array_equal(lo, x.min(axis=1))
+                    np.testing.assert_array_equal(hi, x.max(axis=1))
     finally:
         numba.set_num_threads(before)
 
 
 def test_dense_counting_sort_is_the_same_in_any_number_of_chunks():
-    """Each thread counts and places a block of particles: the sort is stable, so order, cells
-    and rows do not depend on how many blocks (threads) there are."""
-    from sphsim.neighbours.cell_list import _dense_cells
+    """In parallel each thread counts and places a block of particles: the sort is stable, so
+    order, cells and rows are the serial sort's whatever the number of blocks (threads)."""
+    from sphsim.neighbours.cell_list import _dense_cells, _dense_cells_parallel
 
     rng = np.random.default_rng(9)
     shape = np.array([40, 30, 1], dtype=np.int64)
     keys = rng.integers(0, 40 * 30, 5_000)
     keys[:100] = keys[0]   # a crowded cell
-    results = []
+    start = np.zeros(40 * 30 + 1, dtype=np.int64)
+    results = [(*_dense_cells(keys, shape, start, 2), start)]
     for chunks in (1, 2, 3, 7):
         start = np.zeros(40 * 30 + 1, dtype=np.int64)
-        results.append((*_dense_cells(keys, shape, start, 2, chunks), start))
+        results.append((*_dense_cells_parallel(keys, shape, start, 2, chunks), start))
     order = results[0][0]
     assert np.array_equal(order, np.argsort(keys, kind="stable"))
     for other in results[1:]:

@@ -51,7 +51,10 @@ def build_cells(x, dim, cell_size):
         keys = _dense_keys(x, lo, inv_size, shape, dim)
         # The grid's one counter per cell is allocated here, in NumPy, where it can be measured.
         start = np.zeros(extent[0] * extent[1] * extent[2] + 1, dtype=np.int64)
-        order, cell_of, rows = _dense_cells(keys, shape, start, dim, numba.get_num_threads())
+        if _in_parallel(x.shape[1]):
+            order, cell_of, rows = _dense_cells_parallel(keys, shape, start, dim, numba.get_num_threads())
+        else:
+            order, cell_of, rows = _dense_cells(keys, shape, start, dim)
         return Cells(order=order, cell_of=cell_of, rows=rows)
     coords = _floor_coords(x[:dim], lo, inv_size)
     if n_grid >= _KEY_LIMIT:
@@ -75,8 +78,12 @@ def build_cells(x, dim, cell_size):
     return Cells(order=order, cell_of=cell_of.astype(np.int64), rows=rows)
 
 
+def _in_parallel(n):
+    return n > PARALLEL_ABOVE and numba.get_num_threads() > 1
+
+
 def _checked_bounds(x, cell_size):
-    lo, hi = _bounds(x)
+    lo, hi = _bounds_parallel(x) if _in_parallel(x.shape[1]) else _bounds(x)
     if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
         raise CellListError("non-finite particle position")
     spread = float(np.max(hi - lo)) / cell_size if x.size else 0.0
@@ -85,17 +92,41 @@ def _checked_bounds(x, cell_size):
     return lo, hi
 
 
-# _bounds works in this many chunks whatever the number of threads (min and max are exact, so
-# the chunking changes no bit): serial, it took 3.6-5.3 ms of the 1e6-particle 2D step's ~30 ms
-# neighbour search.
+@jit
+def _bounds(x):
+    """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max; serial:
+    numba's parallel min reduction drops NaN). Plain loops: numba compiling np.min and np.max
+    took 0.7 s of a cold start."""
+    lo = np.empty(x.shape[0])
+    hi = np.empty(x.shape[0])
+    for k in range(x.shape[0]):
+        a = x[k, 0] if x.shape[1] else np.nan
+        b = a
+        for i in range(x.shape[1]):
+            v = x[k, i]
+            if v != v:
+                a = b = v
+                break
+            a = v if v < a else a
+            b = v if v > b else b
+        lo[k] = a
+        hi[k] = b
+    return lo, hi
+
+
+# Above this many particles, with more than one thread, the bounds and the counting sort run in
+# parallel (serial, at N = 1e6 in 2D they took 3.6-5.3 and 8-10 ms of a ~30 ms neighbour
+# search); below it the serial code, whose every microsecond shows at N = 500 (the parallel
+# forms cost 6 us more a call there, measured).
+PARALLEL_ABOVE = 50_000
+# _bounds_parallel works in this many chunks whatever the number of threads (min and max are
+# exact, so the chunking changes no bit).
 _BOUND_CHUNKS = 64
 
 
 @jit(parallel=True)
-def _bounds(x):
-    """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max; numba's
-    own parallel min reduction drops NaN). Plain loops: numba compiling np.min and np.max took
-    0.7 s of a cold start."""
+def _bounds_parallel(x):
+    """_bounds in chunks, one thread each (numba's own parallel min reduction drops NaN)."""
     dim, n = x.shape[0], x.shape[1]
     chunks = min(_BOUND_CHUNKS, max(n, 1))
     part_lo = np.empty((chunks, dim))
@@ -168,14 +199,48 @@ def _keys(coords, extent):
     return keys
 
 
-@jit(parallel=True)
-def _dense_cells(keys, extent, start, dim, chunks):
+@jit
+def _dense_cells(keys, extent, start, dim):
     """Counting sort by key, then each occupied cell's 3^(d-1) neighbour rows along x as particle
     ranges, O(1) each through the start offsets: (order, cell index of each sorted particle,
     rows (n_cells, 3^(d-1), 2)). start (n_keys + 1 zeros) becomes each key's start offset.
-    The particles go in `chunks` consecutive blocks, each counted and placed by one thread; the
-    sort is stable, so the order is the same for any number of chunks (threads).
     One function, not three: each compiled function costs a cold start ~0.5 s on its own."""
+    n, n_keys = keys.shape[0], start.shape[0] - 1
+    for i in range(n):
+        start[keys[i] + 1] += 1
+    for k in range(n_keys):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[fill[keys[i]]] = i
+        fill[keys[i]] += 1
+    n_cells = 0
+    for k in range(n_keys):
+        if start[k + 1] > start[k]:
+            n_cells += 1
+    nx, ny = extent[0], extent[1]
+    rows = np.empty((n_cells, 3 ** (dim - 1), 2), dtype=np.int64)
+    cell_of = np.empty(n, dtype=np.int64)
+    c = 0
+    for k in range(n_keys):
+        if start[k + 1] > start[k]:
+            _row_key_ranges(k % nx, (k // nx) % ny, k // (nx * ny), extent, dim, rows[c])
+            for r in range(rows.shape[1]):   # key ranges -> particle ranges (an empty row: 0, 0)
+                first, last = rows[c, r, 0], rows[c, r, 1]
+                rows[c, r, 0] = start[first] if first >= 0 else 0
+                rows[c, r, 1] = start[last + 1] if first >= 0 else 0
+            for s in range(start[k], start[k + 1]):
+                cell_of[s] = c
+            c += 1
+    return order, cell_of, rows
+
+
+@jit(parallel=True)
+def _dense_cells_parallel(keys, extent, start, dim, chunks):
+    """_dense_cells with the particles in `chunks` consecutive blocks, each counted and placed by
+    one thread, and the rows built per cell in parallel: the sort is stable, so the result is
+    _dense_cells' for any number of chunks (threads)."""
     n, n_keys = keys.shape[0], start.shape[0] - 1
     counts = np.zeros((chunks, n_keys), dtype=np.int64)
     for chunk in prange(chunks):
