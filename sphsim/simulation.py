@@ -44,6 +44,16 @@ class RunInterrupted(SphsimError, RuntimeError):
 
 # Measured peak RSS per particle at N = 1e6 was 350 (2D) to 380 (3D) bytes; with margin:
 BYTES_PER_PARTICLE = 400
+# Variable h keeps each particle's neighbour list (4 bytes an entry) and where it was cut:
+# measured 1007 against 635 bytes a particle of peak RSS in 2D at N = 1e6 (whole process,
+# collapse scene, 3 steps); 1D and 3D scaled by their list lengths (~12 and ~130 entries vs ~30).
+VARIABLE_H_BYTES = {1: 200, 2: 400, 3: 1000}
+
+
+def bytes_per_particle(scene):
+    """What a particle of this scene costs in memory, at large N (check_memory)."""
+    variable = "variable_h" in scene.effects
+    return BYTES_PER_PARTICLE + (VARIABLE_H_BYTES[scene.dim] if variable else 0)
 
 
 def available_memory():
@@ -62,7 +72,7 @@ def check_memory(scene):
     from sphsim.config import ConfigError
 
     n = scene_module(scene.scene).particle_count(scene)
-    need, have = n * BYTES_PER_PARTICLE, available_memory()
+    need, have = n * bytes_per_particle(scene), available_memory()
     if need > have:
         raise ConfigError(f"{scene_module(scene.scene).COUNT_KEY}: {n:.4g} particles need about "
                           f"{need / 2**30:.3g} GiB, this machine has {have / 2**30:.3g} GiB available")

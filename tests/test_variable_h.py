@@ -244,3 +244,47 @@ def test_second_order_prediction_from_the_last_newton_step_takes_fewer_passes():
         S, p = sim.state, smoothing.params
         assert np.allclose(S.h, p.eta * (S.m / S.rho) ** 0.5, rtol=1e-5)
     assert passes[2] < passes[1] < passes[0], passes
+
+
+def test_memory_check_counts_the_neighbour_lists(monkeypatch):
+    """A scene that fits with fixed h is refused with variable h when its lists would not fit
+    (one line naming the particle count and the memory), and the message says how much."""
+    import sphsim.simulation as simulation
+    from sphsim.config import ConfigError
+
+    n = 100_000
+    fixed = scene(dim=2, effects=["pressure"], particles={"n": n})
+    variable = scene(dim=2, effects=["pressure", "variable_h"], particles={"n": n})
+    assert simulation.bytes_per_particle(variable) > simulation.bytes_per_particle(fixed)
+    monkeypatch.setattr(simulation, "available_memory", lambda: 1.5 * n * simulation.BYTES_PER_PARTICLE)
+    simulation.check_memory(fixed)
+    with pytest.raises(ConfigError, match=r"particles.n: 1e\+05 particles need about .* GiB, this machine has"):
+        simulation.check_memory(variable)
+
+
+def test_a_fast_particle_gets_room_to_move_but_never_half_the_star():
+    """Slack for MOTION_STEPS steps at a particle's speed, never more than SLACK_CAP of its
+    support: one particle at 1e4 times the others' speed lists its neighbours, not the star
+    (uncapped, a 2e5-particle collapse at too large a dt asked for 112 GiB of lists before the
+    step's clean Courant error)."""
+    from sphsim.smoothing.adaptive import MOTION_STEPS, SLACK_CAP
+
+    sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"],
+                           particles={"n": 400}, time={"dt": 0.01, "t_end": 1e9}, output={"every": 1e9}))
+    sim.advance()
+    S = sim.state
+    fast_id = S.ids[7]
+    S.v[0, 7] = 1e4
+    smoothing = sim.forces.smoothing
+    smoothing.anchor = None   # cut afresh at this evaluation
+    S = sim.forces(S, dt=0.01)
+    a = smoothing.anchor
+    cap = SLACK_CAP * smoothing.support * a.limit
+    fast = S.ids == fast_id
+    assert a.slack[fast][0] == cap[fast][0]
+    assert np.all(a.slack <= cap)
+    speed = np.sqrt((S.v ** 2).sum(axis=0))
+    slow = ~fast & (MOTION_STEPS * 0.01 * speed < cap)
+    np.testing.assert_array_less(0.0, a.slack[slow])
+    lists = smoothing.lists
+    assert np.diff(lists.first)[fast][0] < 4 * np.diff(lists.first).mean()

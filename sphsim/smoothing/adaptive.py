@@ -43,9 +43,11 @@ from sphsim.physics import variable_h
 SEARCH_MARGIN = 1.05
 GROWTH = 1.25
 # Each particle may move 0.5 * support * SKIN * limit from where the lists were cut, or
-# MOTION_STEPS steps at its speed where that is further (Smoothing._build).
+# MOTION_STEPS steps at its speed where that is further, up to SLACK_CAP * support * limit
+# (Smoothing._build; without the cap a 2e5-particle collapse asked for 112 GiB of lists).
 SKIN = 0.05
 MOTION_STEPS = 3
+SLACK_CAP = 0.1
 GROWTH_STEPS = 4
 
 OMEGA = " * S.omega[i]"
@@ -326,8 +328,9 @@ class Smoothing:
         # tree every 1.9 steps with SKIN alone at 0.1, every 2.4 with both; SKIN 0.05 then
         # gives shorter lists at no more trees: 2.14 -> 1.32-1.41 x fixed h per step)
         slack = (0.5 * SKIN * self.support) * limit
-        if dt:
-            slack = np.maximum(slack, (MOTION_STEPS * dt) * np.sqrt(np.einsum("ki,ki->i", S.v, S.v)))
+        if dt:   # at most SLACK_CAP of the support: a fast particle must not list half the star
+            speed = np.sqrt(np.einsum("ki,ki->i", S.v, S.v))
+            slack = np.maximum(slack, np.minimum((MOTION_STEPS * dt) * speed, (SLACK_CAP * self.support) * limit))
         self.anchor = Anchor(x=S.x.copy(), limit=limit, slack=slack)
         self._tree = tree
         self.lists = self._lists(tree, S.x, limit, slack)
