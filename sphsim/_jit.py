@@ -21,20 +21,23 @@ import numba
 FASTMATH = frozenset({"nsz", "arcp", "contract", "afn", "reassoc"})
 
 
-def _decorator(fn, **options):
-    options.update(fastmath=set(FASTMATH), error_model="numpy")
+def _decorator(fn, exact=False, **options):
+    options.update(fastmath=False if exact else set(FASTMATH), error_model="numpy")
     if fn is None:
         return lambda f: numba.njit(**options)(f)
     return numba.njit(**options)(fn)
 
 
-def jit(fn=None, *, parallel=False):
+def jit(fn=None, *, parallel=False, exact=False):
     """numba.njit with the project's options and the on-disk cache; @jit or @jit(parallel=True).
-    Compiled through sphsim.compile, so even the first process runs the code from the cache."""
+    Compiled through sphsim.compile, so even the first process runs the code from the cache.
+    exact=True: no fastmath at all, for functions whose float comparisons must come out the same
+    in every function that makes them (FMA contraction rounds differently in a vectorised loop
+    and a scalar one)."""
     from sphsim.compile import install
 
     def wrap(f):
-        return Twins(f) if parallel else install(_decorator(f, cache=True))
+        return Twins(f, exact) if parallel else install(_decorator(f, exact=exact, cache=True))
     return wrap if fn is None else wrap(fn)
 
 
@@ -53,14 +56,14 @@ class Twins:
     goes into a function of its own that both call, as the force loop does (sphsim.scheme.BLOCK):
     written inline there, its pair sums differed between the twins by 1e-15."""
 
-    def __init__(self, fn):
+    def __init__(self, fn, exact=False):
         from sphsim.compile import install
 
         self.py_func = fn
         self.__name__, self.__qualname__, self.__doc__ = fn.__name__, fn.__qualname__, fn.__doc__
         self.__module__ = fn.__module__
-        self.parallel = install(_decorator(_renamed(fn, "parallel"), cache=True, parallel=True))
-        self.serial = install(_decorator(_renamed(fn, "serial"), cache=True, parallel=False))
+        self.parallel = install(_decorator(_renamed(fn, "parallel"), exact=exact, cache=True, parallel=True))
+        self.serial = install(_decorator(_renamed(fn, "serial"), exact=exact, cache=True, parallel=False))
 
     def pick(self):
         """The twin for the calling thread's numba thread count."""

@@ -146,3 +146,40 @@ def test_order_within_leaves_follows_the_keys_not_the_input_order():
     assert np.array_equal(ids[a.order], ids[shuffle][b.order])
     plain = build_tree(x[:, shuffle], np.ones(n), 2)   # keys: the input order
     assert not np.array_equal(ids[a.order], ids[shuffle][plain.order])
+
+
+def test_neighbour_lists_agree_with_themselves_at_the_cut():
+    """Particles an ulp either side of their pair's cut: counting and filling make the same
+    comparison (compiled without fastmath, IEEE as NumPy does it), so every slot is written and
+    the lists are exactly NumPy's rule (with FMA contraction in the vectorised count only, 172
+    lists held unwritten slots and a near neighbour went missing)."""
+    import numba
+
+    from sphsim.neighbours import Ranges
+    from sphsim.neighbours.lists import neighbour_lists
+
+    rng = np.random.default_rng(11)
+    n, s = 3001, 0.17
+    reach, slack = np.full(n, 1.0), np.full(n, s)
+    cut = 1.0 + 2 * s
+    angle = rng.uniform(0, 2 * np.pi, n - 1)
+    radius = cut * (1 + rng.uniform(-3e-16, 3e-16, n - 1))
+    x = np.zeros((3, n))
+    x[0], x[1] = 0.37, 0.11
+    x[0, 1:] += radius * np.cos(angle)
+    x[1, 1:] += radius * np.sin(angle)
+    ranges = Ranges(group_of=np.zeros(n, dtype=np.int64), first=np.array([0, 1]), ranges=np.array([[0, n]]))
+    d = x[:2, :, None] - x[:2, None, :]
+    cut_ij = np.maximum(reach[:, None], reach[None, :]) + slack[:, None] + slack[None, :]
+    want = d[0] * d[0] + d[1] * d[1] < cut_ij * cut_ij
+    assert 0 < want[0].sum() < n   # the cut really splits particle 0's ring
+    before = numba.get_num_threads()
+    try:
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            lists = neighbour_lists(ranges, x, reach, slack, 2)
+            for i in range(0, n, 7):
+                got = lists.neighbours[lists.first[i]:lists.first[i + 1]]
+                assert np.array_equal(got, np.flatnonzero(want[i])), (threads, i)
+    finally:
+        numba.set_num_threads(before)

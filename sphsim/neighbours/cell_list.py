@@ -52,7 +52,8 @@ def build_cells(x, dim, cell_size):
         # The grid's one counter per cell is allocated here, in NumPy, where it can be measured.
         start = np.zeros(extent[0] * extent[1] * extent[2] + 1, dtype=np.int64)
         if _in_parallel(x.shape[1]):
-            order, cell_of, rows = _dense_cells_parallel(keys, shape, start, dim, numba.get_num_threads())
+            chunks = min(numba.get_num_threads(), _SORT_CHUNKS)
+            order, cell_of, rows = _dense_cells_parallel(keys, shape, start, dim, chunks)
         else:
             order, cell_of, rows = _dense_cells(keys, shape, start, dim)
         return Cells(order=order, cell_of=cell_of, rows=rows)
@@ -119,6 +120,10 @@ def _bounds(x):
 # search); below it the serial code, whose every microsecond shows at N = 500 (the parallel
 # forms cost 6 us more a call there, measured).
 PARALLEL_ABOVE = 50_000
+# At most this many blocks in the parallel counting sort: each keeps a count per key (8 bytes
+# each, up to 4 keys a particle), so 4 blocks cost at most 128 bytes a particle whatever the
+# number of threads.
+_SORT_CHUNKS = 4
 # _bounds_parallel works in this many chunks whatever the number of threads (min and max are
 # exact, so the chunking changes no bit).
 _BOUND_CHUNKS = 64

@@ -46,9 +46,10 @@ class Tree(NamedTuple):
 
 def build_tree(x, h, dim, keys=None, leaf_size=LEAF_SIZE):
     """The tree over positions x (3, N) with smoothing lengths h (N,). Within a leaf, particles
-    go by increasing `keys` (default: their index): with the particle IDs as keys the order is
-    a function of the particles alone, not of the order they came in (a run resumed from a
-    snapshot rebuilds the order the uninterrupted run had)."""
+    go by increasing `keys` (default: their index): with the particle IDs as keys (unique: a
+    snapshot a run starts from is refused otherwise) the order is a function of the particles
+    alone, not of the order they came in (a run resumed from a snapshot rebuilds the order the
+    uninterrupted run had). Equal keys keep the order the partition left."""
     n = x.shape[1]
     if n and not np.isfinite(x[:dim]).all():
         raise CellListError("non-finite particle position")

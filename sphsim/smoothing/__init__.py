@@ -9,8 +9,11 @@ A scheme module provides, for the generated drivers (sphsim/scheme.py):
                                   a term keeps a signal speed (sphsim.scheme)
   OMEGA                           the factor P_rho2 carries (" * S.omega[i]" or "")
 and, at run time, a class `Smoothing(scene, derived, kernel_module)` with
-  density(module, S, overwritten, dt) -> (S re-ordered with rho (and h, Omega) filled in,
-                                           the arguments the accelerations driver takes after S)
+  density(module, S, overwritten, dt) -> (S with rho (and h, Omega) filled in, re-ordered
+                                           for the search or, where the last search still
+                                           serves, the same state; the arguments the
+                                           accelerations driver takes after S)
+  last_order                      the order of the last re-ordering, or None if it kept S's
   report                          a one-line account of particles whose h did not settle, or None
   timings                         seconds spent, by phase (neighbours, density)
 The fixed scheme is the default; an effect with STAGE "smoothing" names its own (SCHEME).

@@ -8,7 +8,8 @@ Neighbours come from a kd-tree whose nodes carry their largest allowed h (sphsim
 tree.py), so a particle's candidates follow its own h, not the scene's largest; from the tree's
 leaf candidates each particle gets its own list (sphsim/neighbours/lists.py) of the j within
 support * max(limit_i, limit_j) + slack_i + slack_j (limit: the largest h it serves; slack: how
-far the particle may move, SKIN of its support or MOTION_STEPS steps at its speed), and the
+far the particle may move, half SKIN of its support or MOTION_STEPS steps at its speed, at
+most SLACK_CAP of its support), and the
 lists are kept from step to step (Verlet's idea) while every particle stays within its slack of
 where they were cut and its h within its limit. Settled 2D star (N = 1600, 1 thread): the step
 1.62 -> 0.64 ms, candidates 84 -> 22 per particle in every pass and a tree every 25-50 steps;
@@ -323,8 +324,8 @@ class Smoothing:
         if growing:   # room for GROWTH_STEPS more steps of a growing h
             limit = np.maximum(limit, h + (GROWTH_STEPS * dt) * self.dhdt[tree.order])
         limit = np.minimum(limit, p.h_max)
-        # How far each particle may move before the lists are cut again: SKIN of its limit's
-        # support, or MOTION_STEPS steps at its speed where that is further (random cloud: a
+        # How far each particle may move before the lists are cut again: half SKIN of its
+        # limit's support, or MOTION_STEPS steps at its speed where that is further (random cloud: a
         # tree every 1.9 steps with SKIN alone at 0.1, every 2.4 with both; SKIN 0.05 then
         # gives shorter lists at no more trees: 2.14 -> 1.32-1.41 x fixed h per step)
         slack = (0.5 * SKIN * self.support) * limit
