@@ -98,21 +98,25 @@ def _bounds(x):
     """Per-axis min and max; NaN anywhere makes them NaN (numpy semantics of min/max; serial:
     numba's parallel min reduction drops NaN). Plain loops: numba compiling np.min and np.max
     took 0.7 s of a cold start."""
-    lo = np.empty(x.shape[0])
-    hi = np.empty(x.shape[0])
-    for k in range(x.shape[0]):
-        a = x[k, 0] if x.shape[1] else np.nan
-        b = a
-        for i in range(x.shape[1]):
-            v = x[k, i]
-            if v != v:
-                a = b = v
-                break
-            a = v if v < a else a
-            b = v if v > b else b
-        lo[k] = a
-        hi[k] = b
+    lo = np.full(x.shape[0], np.nan)
+    hi = np.full(x.shape[0], np.nan)
+    if x.shape[1]:
+        for k in range(x.shape[0]):
+            lo[k], hi[k] = _axis_bounds(x, k, 0, x.shape[1])
     return lo, hi
+
+
+@jit_term
+def _axis_bounds(x, k, begin, end):
+    """(min, max) of x[k, begin:end]: NaN if any is NaN, (inf, -inf) if empty."""
+    a, b = np.inf, -np.inf
+    for i in range(begin, end):
+        v = x[k, i]
+        if v != v:
+            return v, v
+        a = v if v < a else a
+        b = v if v > b else b
+    return a, b
 
 
 # Above this many particles, with more than one thread, the bounds and the counting sort run in
@@ -137,19 +141,8 @@ def _bounds_parallel(x):
     part_lo = np.empty((chunks, dim))
     part_hi = np.empty((chunks, dim))
     for c in prange(chunks):
-        begin, end = c * n // chunks, (c + 1) * n // chunks
         for k in range(dim):
-            a = x[k, begin] if end > begin else np.inf
-            b = x[k, begin] if end > begin else -np.inf
-            for i in range(begin, end):
-                v = x[k, i]
-                if v != v:
-                    a = b = v
-                    break
-                a = v if v < a else a
-                b = v if v > b else b
-            part_lo[c, k] = a
-            part_hi[c, k] = b
+            part_lo[c, k], part_hi[c, k] = _axis_bounds(x, k, c * n // chunks, (c + 1) * n // chunks)
     lo = np.empty(dim)
     hi = np.empty(dim)
     for k in range(dim):
@@ -245,7 +238,9 @@ def _dense_cells(keys, extent, start, dim):
 def _dense_cells_parallel(keys, extent, start, dim, chunks):
     """_dense_cells with the particles in `chunks` consecutive blocks, each counted and placed by
     one thread, and the rows built per cell in parallel: the sort is stable, so the result is
-    _dense_cells' for any number of chunks (threads)."""
+    _dense_cells' for any number of chunks (threads). The per-cell body is written out in both:
+    moved into a function of its own (even numba's inline="always") it made the serial
+    build_cells 1.6x slower at N = 2e4 (445 against 270 us, measured)."""
     n, n_keys = keys.shape[0], start.shape[0] - 1
     counts = np.zeros((chunks, n_keys), dtype=np.int64)
     for chunk in prange(chunks):
