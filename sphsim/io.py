@@ -52,12 +52,11 @@ RESTART_FIELDS = {
 SUPPORT_ATTR, KERNEL_ATTR, EXACT_H = "KernelSupportRadius", "KernelName", "KernelH"
 # What a run carries beyond the state, written when it has it: what adaptive smoothing predicts
 # the next step's h from (without it a resumed run would agree only to the h tolerance).
+# And where it cut the neighbour lists it keeps for several steps (a resumed run rebuilds the
+# same lists from them). A (3, N) array is N x 3 in the file, like the GADGET vectors.
 EXTRA_FIELDS = {"SmoothingLengthRate": "dhdt", "SmoothingLengthRateOfRate": "d2hdt2",
-                "SmoothingLengthNext": "h_next", "NeighbourListSmoothingLimit": "list_limit",
-                "NeighbourListSlack": "list_slack"}
-# ... and vectors (N x 3 in the file): where adaptive smoothing cut its neighbour lists, which
-# it keeps for several steps (a resumed run rebuilds the same lists from them).
-EXTRA_VECTORS = {"NeighbourListCoordinates": "list_x"}
+                "SmoothingLengthNext": "h_next", "NeighbourListCoordinates": "list_x",
+                "NeighbourListSmoothingLimit": "list_limit", "NeighbourListSlack": "list_slack"}
 
 
 def kernel_support(parameters):
@@ -86,7 +85,7 @@ def datasets(data, support=1.0):
     a user can follow a particle in from one time to the next."""
     order = np.argsort(data["ids"], kind="stable")
     names = {**{name: attr for name, (attr, _) in FIELDS.items()}, **RESTART_FIELDS, EXACT_H: "h",
-             **EXTRA_FIELDS, **EXTRA_VECTORS}
+             **EXTRA_FIELDS}
     out = {name: (data[attr].T if data[attr].ndim == 2 else data[attr])[order].copy()
            for name, attr in names.items() if attr in data}
     if "SmoothingLength" in out:
@@ -177,9 +176,6 @@ def _file_image(S, time, step, dim, parameters, schedule, extra):
         gas.create_dataset(EXACT_H, data=S.h, fletcher32=True)
         for name, attr in EXTRA_FIELDS.items():
             if attr in extra:
-                gas.create_dataset(name, data=extra[attr], fletcher32=True)
-        for name, attr in EXTRA_VECTORS.items():
-            if attr in extra:
                 gas.create_dataset(name, data=np.ascontiguousarray(extra[attr].T), fletcher32=True)
         integrity.seal(f, {"Header": header,
                            "Parameters": {key: _attr_value(value) for key, value in parameters.items()}})
@@ -264,16 +260,12 @@ def _read(f, path):
         data[attr] = gas[name][()] if name in gas else np.zeros(n)
     for name, attr in EXTRA_FIELDS.items():
         if name in gas:
-            data[attr] = gas[name][()]
-    for name, attr in EXTRA_VECTORS.items():
-        if name in gas:
             data[attr] = np.ascontiguousarray(gas[name][()].T)
-            if data[attr].shape != (3, n):
-                raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape[::-1]}, "
-                                    f"expected ({n}, 3)")
     for name, attr in [*RESTART_FIELDS.items(), (EXACT_H, "h"), *EXTRA_FIELDS.items()]:
-        if attr in data and data[attr].shape != (n,):
-            raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape}, expected ({n},)")
+        want = (3, n) if attr in data and data[attr].ndim == 2 else (n,)
+        if attr in data and data[attr].shape != want:
+            raise SnapshotError(f"{path}: /PartType0/{name} has shape {data[attr].shape[::-1]}, "
+                                f"expected {want[::-1]}")
     params = {k: _from_attr(v) for k, v in f["Parameters"].attrs.items()} if "Parameters" in f else {}
     schedule = {k[len("sphsim_"):]: _from_attr(v) for k, v in header.items() if k.startswith("sphsim_")}
     return Snapshot(time=float(header["Time"]), step=int(header.get("Step", 0)),

@@ -196,10 +196,11 @@ def generate_source(kernel_name, dim, effect_names, eos_name):
         imports.append(f"from {smoothing.__name__} import newton_update")
     source = _HEADER.format(kernel=kernel_name, dim=dim, effects=names, smoothing=smoothing.__name__,
                             imports="\n".join(imports))
-    source += smoothing.density_source(dim, traversal(smoothing, dim))
+    pairs = traversal(smoothing, dim)
+    source += smoothing.density_source(dim, pairs)
     if eos_name is not None:
         source += _EOS.format(omega=smoothing.OMEGA)
-    source += _accelerations_source(traversal(smoothing, dim), terms, eos_name, smoothing.pair_source(dim))
+    source += _accelerations_source(pairs, terms, eos_name, smoothing.pair_source(dim))
     return source
 
 

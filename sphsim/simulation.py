@@ -44,16 +44,15 @@ class RunInterrupted(SphsimError, RuntimeError):
 
 # Measured peak RSS per particle at N = 1e6 was 350 (2D) to 380 (3D) bytes; with margin:
 BYTES_PER_PARTICLE = 400
-# Variable h keeps each particle's neighbour list (4 bytes an entry) and where it was cut:
-# measured 1007 against 635 bytes a particle of peak RSS in 2D at N = 1e6 (whole process,
-# collapse scene, 3 steps); 1D and 3D scaled by their list lengths (~12 and ~130 entries vs ~30).
-VARIABLE_H_BYTES = {1: 200, 2: 400, 3: 1000}
 
 
 def bytes_per_particle(scene):
-    """What a particle of this scene costs in memory, at large N (check_memory)."""
-    variable = "variable_h" in scene.effects
-    return BYTES_PER_PARTICLE + (VARIABLE_H_BYTES[scene.dim] if variable else 0)
+    """What a particle of this scene costs in memory, at large N (check_memory): the state's,
+    plus what its smoothing scheme keeps per particle (its EXTRA_BYTES by dimension, if any)."""
+    from sphsim.smoothing import scheme_module
+
+    extra = getattr(scheme_module(scene.effects), "EXTRA_BYTES", {})
+    return BYTES_PER_PARTICLE + extra.get(scene.dim, 0)
 
 
 def available_memory():

@@ -16,7 +16,7 @@ def padded(points):
 
 def candidates(x, h, dim, symmetric=True):
     """(tree, positions and h in tree order, candidate index array of each particle)."""
-    tree = build_tree(x, h, dim)
+    tree = build_tree(x, dim)
     lim = node_limits(tree, h[tree.order])
     R = candidate_ranges(tree, lim, SUPPORT, symmetric=symmetric, dim=dim)
     lists = []
@@ -93,7 +93,7 @@ def test_non_finite_positions_are_refused():
     from sphsim.neighbours.cell_list import CellListError
 
     with pytest.raises(CellListError, match="non-finite"):
-        build_tree(padded(np.array([[0.0, np.nan, 1.0]])), np.ones(3), 1)
+        build_tree(padded(np.array([[0.0, np.nan, 1.0]])), 1)
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])
@@ -110,7 +110,7 @@ def test_neighbour_lists_hold_exactly_the_pairs_within_either_reach(dim):
     x = padded(rng.random((dim, n)))
     x[:, 1] = x[:, 0]
     h = 0.3 * n ** (-1 / dim) * np.exp(rng.uniform(0.0, np.log(100.0), n))   # 0.3 - 30 spacings
-    tree = build_tree(x, h, dim)
+    tree = build_tree(x, dim)
     xs, hs = x[:, tree.order], h[tree.order]
     slack = 0.3 * hs * rng.random(n)
     R = candidate_ranges(tree, node_limits(tree, hs), SUPPORT, dim=dim, slack=node_limits(tree, slack))
@@ -141,10 +141,10 @@ def test_order_within_leaves_follows_the_keys_not_the_input_order():
     x[:, 10:60] = x[:, [3]]   # an unsplittable leaf of 51 coincident particles
     ids = rng.permutation(n) + 1000
     shuffle = rng.permutation(n)
-    a = build_tree(x, np.ones(n), 2, ids)
-    b = build_tree(x[:, shuffle], np.ones(n), 2, ids[shuffle])
+    a = build_tree(x, 2, ids)
+    b = build_tree(x[:, shuffle], 2, ids[shuffle])
     assert np.array_equal(ids[a.order], ids[shuffle][b.order])
-    plain = build_tree(x[:, shuffle], np.ones(n), 2)   # keys: the input order
+    plain = build_tree(x[:, shuffle], 2)   # keys: the input order
     assert not np.array_equal(ids[a.order], ids[shuffle][plain.order])
 
 

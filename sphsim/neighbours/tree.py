@@ -1,5 +1,5 @@
-"""A kd-tree whose nodes carry their bounding box and largest smoothing length: each particle's
-candidates follow its own h, whatever the largest h in the scene.
+"""A kd-tree whose nodes carry their bounding box, walked with each node's largest allowed h
+(node_limits): each particle's candidates follow its own h, whatever the largest h in the scene.
 
 Nodes split their tight bounding box at the midpoint of its longest side (coincident particles,
 a box of zero extent, stay one leaf), so a particle 1e6 radii away costs one extra level and a
@@ -10,12 +10,13 @@ indices, in depth-first order.
 Leaves are the groups of the candidate search: the particles of a leaf share one list of
 candidate ranges, the leaves whose box lies within support * max(lim_G, lim_N) of the group's
 box, where lim is a node's largest allowed h (the largest of its particles' limits: their h with
-room for growth during the h solve and for motion while lists are kept, sphsim.smoothing.adaptive). Both sides of the max matter: a pair with r < support * max(h_i, h_j) is then
+room for growth during the h solve and for motion while lists are kept, sphsim.smoothing.
+adaptive). Both sides of the max matter: a pair with r < support * max(h_i, h_j) is then
 in the lists of both, so the gather form sees every pair from each end. Adjacent leaves merge
 into one range (depth-first order visits them by increasing index).
 
 Everything here is compiled; the build is serial (a pass per level), the walk parallel over
-leaves and done twice (count, then fill) to write compact lists without per-thread buffers.
+leaves into a slab of ranges per leaf, then compacted.
 """
 from typing import NamedTuple
 
@@ -38,14 +39,13 @@ class Tree(NamedTuple):
     child: np.ndarray     # (n_nodes,) first child (the second is child + 1), -1 for a leaf
     lo: np.ndarray        # (n_nodes, 3) tight bounding box
     hi: np.ndarray        # (n_nodes, 3)
-    hmax: np.ndarray      # (n_nodes,) largest h of the node's particles at build time
     leaves: np.ndarray    # (n_leaves,) node index of each leaf, by increasing start
     group_of: np.ndarray  # (N,) leaf number of each particle (tree order)
     depth: int
 
 
-def build_tree(x, h, dim, keys=None, leaf_size=LEAF_SIZE):
-    """The tree over positions x (3, N) with smoothing lengths h (N,). Within a leaf, particles
+def build_tree(x, dim, keys=None, leaf_size=LEAF_SIZE):
+    """The tree over positions x (3, N). Within a leaf, particles
     go by increasing `keys` (default: their index): with the particle IDs as keys (unique: a
     snapshot a run starts from is refused otherwise) the order is a function of the particles
     alone, not of the order they came in (a run resumed from a snapshot rebuilds the order the
@@ -56,20 +56,20 @@ def build_tree(x, h, dim, keys=None, leaf_size=LEAF_SIZE):
     keys = np.arange(n) if keys is None else keys
     cap = 4 * (n // leaf_size) + 64
     while True:
-        out = _build(x, h, keys, dim, leaf_size, cap)
+        out = _build(x, keys, dim, leaf_size, cap)
         if out[0] >= 0:
             break
         cap *= 2   # more nodes than the estimate (very uneven splits): build again, larger
-    n_nodes, order, start, end, child, lo, hi, hmax, depth = out
+    n_nodes, order, start, end, child, lo, hi, depth = out
     leaves = _leaves_by_start(start, child, n_nodes)
     group_of = _group_of(start, end, leaves, n)
     return Tree(order=order, start=start[:n_nodes], end=end[:n_nodes], child=child[:n_nodes],
-                lo=lo[:n_nodes], hi=hi[:n_nodes], hmax=hmax[:n_nodes], leaves=leaves,
+                lo=lo[:n_nodes], hi=hi[:n_nodes], leaves=leaves,
                 group_of=group_of, depth=int(depth))
 
 
 @jit
-def _build(x, h, keys, dim, leaf_size, cap):
+def _build(x, keys, dim, leaf_size, cap):
     """Breadth-first build; returns n_nodes = -1 if `cap` nodes are not enough."""
     n = x.shape[1]
     idx = np.arange(n)
@@ -79,12 +79,11 @@ def _build(x, h, keys, dim, leaf_size, cap):
     level = np.zeros(cap, dtype=np.int64)
     lo = np.zeros((cap, 3))
     hi = np.zeros((cap, 3))
-    hmax = np.zeros(cap)
     end[0] = n
     nodes, depth, k = 1, 0, 0
     while k < nodes:
         s, e = start[k], end[k]
-        _box(x, h, idx, s, e, dim, lo[k], hi[k], hmax, k)
+        _box(x, idx, s, e, dim, lo[k], hi[k])
         axis, extent = 0, -1.0
         for a in range(dim):
             if hi[k, a] - lo[k, a] > extent:
@@ -93,7 +92,7 @@ def _build(x, h, keys, dim, leaf_size, cap):
             m = _partition(x[axis], idx, s, e, 0.5 * (lo[k, axis] + hi[k, axis]))
             if s < m < e:
                 if nodes + 2 > cap:
-                    return -1, idx, start, end, child, lo, hi, hmax, depth
+                    return -1, idx, start, end, child, lo, hi, depth
                 child[k] = nodes
                 start[nodes], end[nodes], start[nodes + 1], end[nodes + 1] = s, m, m, e
                 level[nodes] = level[nodes + 1] = level[k] + 1
@@ -102,7 +101,7 @@ def _build(x, h, keys, dim, leaf_size, cap):
         if child[k] < 0:
             _sort_leaf(idx, keys, s, e)
         k += 1
-    return nodes, idx, start, end, child, lo, hi, hmax, depth
+    return nodes, idx, start, end, child, lo, hi, depth
 
 
 @jit
@@ -123,18 +122,15 @@ def _sort_leaf(idx, keys, s, e):
 
 
 @jit
-def _box(x, h, idx, s, e, dim, lo, hi, hmax, k):
+def _box(x, idx, s, e, dim, lo, hi):
     for a in range(dim):
         lo[a] = np.inf
         hi[a] = -np.inf
-    top = 0.0
     for p in range(s, e):
         i = idx[p]
         for a in range(dim):
             lo[a] = min(lo[a], x[a, i])
             hi[a] = max(hi[a], x[a, i])
-        top = max(top, h[i])
-    hmax[k] = top
 
 
 @jit

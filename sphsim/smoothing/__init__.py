@@ -8,6 +8,7 @@ A scheme module provides, for the generated drivers (sphsim/scheme.py):
                                   whether a pair is inside a support, is tested only where
                                   a term keeps a signal speed (sphsim.scheme)
   OMEGA                           the factor P_rho2 carries (" * S.omega[i]" or "")
+  EXTRA_BYTES (optional)          {dim: bytes a particle} it keeps beyond the state
 and, at run time, a class `Smoothing(scene, derived, kernel_module)` with
   density(module, S, overwritten, dt) -> (S with rho (and h, Omega) filled in, re-ordered
                                            for the search or, where the last search still

@@ -51,6 +51,12 @@ MOTION_STEPS = 3
 SLACK_CAP = 0.1
 GROWTH_STEPS = 4
 
+# Memory beyond the state, per particle (sphsim.simulation.check_memory): each particle's
+# neighbour list (4 bytes an entry) and where it was cut. Measured 1007 against 635 bytes a
+# particle of peak RSS in 2D at N = 1e6 (whole process, collapse scene, 3 steps); 1D and 3D
+# scaled by their list lengths (~12 and ~130 entries against ~30).
+EXTRA_BYTES = {1: 200, 2: 400, 3: 1000}
+
 OMEGA = " * S.omega[i]"
 # The pair loops read per-particle lists cut from the tree's leaf candidates (neighbours/lists.py).
 TRAVERSAL = ListTraversal
@@ -304,8 +310,8 @@ class Smoothing:
         if a is not None and a.x.shape == S.x.shape and _within(S.x, S.h, a.x, a.limit, a.slack):
             if S is self.reorder.last:
                 return S, None, False
-            tree = build_tree(a.x, a.limit, self.dim, S.ids)
-            if _identity(tree.order):
+            tree = build_tree(a.x, self.dim, S.ids)
+            if np.array_equal(tree.order, np.arange(S.m.size)):
                 S = self.reorder(S, tree.order, overwritten)   # into buffers of its own
                 self.lists = self._lists(tree, a.x, a.limit, a.slack)
                 return S, None, False
@@ -314,7 +320,7 @@ class Smoothing:
     def _build(self, S, overwritten, dt):
         """Tree and lists from the positions now: S in tree order."""
         p = self.params
-        tree = build_tree(S.x, S.h, self.dim, S.ids)
+        tree = build_tree(S.x, self.dim, S.ids)
         growing = self.dhdt is not None and self.dhdt.size == S.h.size and dt
         S = self.reorder(S, tree.order, overwritten)
         # never below h_min: a particle whose h is 0 (a state made by hand) still sees itself
@@ -367,10 +373,3 @@ def _within(x, h, anchor_x, limit, slack):
             return False
     return True
 
-
-@jit
-def _identity(order):
-    for i in range(order.shape[0]):
-        if order[i] != i:
-            return False
-    return True
