@@ -23,7 +23,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from sphsim._figure import subplots
+from sphsim.viz._figure import subplots
 from sphsim.sweep import execute, load_sweep, points, run_sweep
 from sphsim.sweep import plot as sweep_plot
 from sphsim.sweep.runner import connect
@@ -112,7 +112,7 @@ def rule(result):
 def resolved_neighbours(result, sweep_dir):
     """The mean neighbour count inside the support the run used (its last snapshot's parameters;
     the results table names its folder relative to the sweep's)."""
-    from sphsim.io import read_snapshot
+    from sphsim.io.snapshot import read_snapshot
 
     last = sorted((Path(sweep_dir) / result["folder"]).glob("snapshot_*.h5"))[-1]
     return float(read_snapshot(last).parameters["kernel.neighbours"])

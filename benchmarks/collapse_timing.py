@@ -21,8 +21,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from sphsim.config import load_scene
-from sphsim.simulation import Simulation
+from sphsim.scene.config import load_scene
+from sphsim.run.simulation import Simulation
 from machine_load import check_load
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -31,7 +31,7 @@ CONFIG = ROOT / "configs" / "collapse.yaml"
 
 def mean_neighbours(sim):
     """Mean number of neighbours within the kernel support (self excluded), from the cell list."""
-    from sphsim.neighbours.cell_list import build_cells
+    from sphsim.engine.neighbours.cell_list import build_cells
 
     S, cut, dim = sim.state, sim.forces.cut, sim.scene.dim
     cells = build_cells(S.x, dim, cut)

@@ -3,7 +3,7 @@
 configs/collapse.yaml at N particles (2D, truncated Gaussian, time.dt: auto), full leapfrog
 steps through Simulation.advance, warm numba cache. dt is auto because the fixed dt scaled with h
 (0.04 sqrt(100/N)) is 14x the Courant step once viscosity and the energy equation heat the
-cloud: that run now stops at its first negative internal energy (sphsim.validity) instead of
+cloud: that run now stops at its first negative internal energy (sphsim.run.validity) instead of
 pricing a broken run, as it did before.
 Adding an effect adds its term to the generated loop; an effect not named is not in it.
 
@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numba
 
-from sphsim.config import load_scene
-from sphsim.simulation import Simulation
+from sphsim.scene.config import load_scene
+from sphsim.run.simulation import Simulation
 from machine_load import check_load
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "collapse.yaml"

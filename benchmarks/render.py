@@ -16,7 +16,7 @@ import time
 import numba
 import numpy as np
 
-from sphsim.rendering import kernel_table, render_arrays
+from sphsim.viz.rendering import kernel_table, render_arrays
 
 
 def case(dim, n, pixels, repeat, rng):

@@ -23,10 +23,10 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from sphsim.config import scene_from_dict
-from sphsim.forces import Forces
-from sphsim.particles import new_particles
-from sphsim.scenes.toy_star import derive
+from sphsim.scene.config import scene_from_dict
+from sphsim.engine.forces import Forces
+from sphsim.engine.particles import new_particles
+from sphsim.scene.toy_star import derive
 from machine_load import check_load
 
 C_SOURCE = Path(__file__).resolve().parent / "sph_ref.c"
@@ -59,7 +59,7 @@ def run_sphsim(dim, n, neighbours, steps, threads, effects):
                              "eos": {"k": 0.1, "n": 1.0}, "toy_gravity": {"lambda": 1.0}})
     forces = Forces(scene, derive(scene))
     S = forces(new_particles(x, np.zeros((3, n)), np.full(n, 1.0 / n), h))   # compile + warm up
-    # A second untimed evaluation: the re-ordering double-buffers the state (sphsim.smoothing.
+    # A second untimed evaluation: the re-ordering double-buffers the state (sphsim.engine.smoothing.
     # Reorder), so this one allocates and first touches the second buffer (at N = 1e6 its page
     # faults doubled the first timed step's neighbour search, 55-66 ms against 31). The C
     # reference likewise leaves its first step untimed.

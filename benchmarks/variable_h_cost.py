@@ -22,10 +22,10 @@ import numba
 import numpy as np
 from scipy.spatial import cKDTree
 
-from sphsim import kernels
-from sphsim.config import scene_from_dict
-from sphsim.particles import new_particles
-from sphsim.simulation import Simulation
+from sphsim.engine import kernels
+from sphsim.scene.config import scene_from_dict
+from sphsim.engine.particles import new_particles
+from sphsim.run.simulation import Simulation
 
 
 def neighbour_count(S, dim, support):

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import sphsim  # noqa: E402
-from sphsim.io import read_snapshot  # noqa: E402
+from sphsim.io.snapshot import read_snapshot  # noqa: E402
 
 PIXELS = 256
 

@@ -13,32 +13,32 @@ Names are loaded on first use, so `import sphsim` (and the CLI) stays quick and 
 """
 import importlib
 
-from sphsim.threads import set_wait_policy
+from sphsim.run.threads import set_wait_policy
 
 __version__ = "0.1.0"
 
 set_wait_policy()   # before anything can start numba's thread pool
 
 _PUBLIC = {
-    "load_scene": "sphsim.scenes",
-    "derive": "sphsim.scenes",
-    "Simulation": "sphsim.simulation",
-    "read_snapshot": "sphsim.io",
-    "read_diagnostics": "sphsim.diagnostics",
-    "plot_snapshot": "sphsim.plotting",
-    "make_movie": "sphsim.movie",
+    "load_scene": "sphsim.scene.load",
+    "derive": "sphsim.scene.registry",
+    "Simulation": "sphsim.run.simulation",
+    "read_snapshot": "sphsim.io.snapshot",
+    "read_diagnostics": "sphsim.run.diagnostics",
+    "plot_snapshot": "sphsim.viz.plotting",
+    "make_movie": "sphsim.viz.movie",
     "SphsimError": "sphsim.errors",
-    "ConfigError": "sphsim.config",
-    "SnapshotError": "sphsim.io",
-    "SimulationError": "sphsim.simulation",
-    "RunInterrupted": "sphsim.simulation",
-    "OutputError": "sphsim.output",
-    "ResumeError": "sphsim.output",
+    "ConfigError": "sphsim.errors",
+    "SnapshotError": "sphsim.io.snapshot",
+    "SimulationError": "sphsim.run.simulation",
+    "RunInterrupted": "sphsim.run.simulation",
+    "OutputError": "sphsim.run.output",
+    "ResumeError": "sphsim.run.output",
     # Rendering and yt (issue 15)
-    "render": "sphsim.rendering",
-    "yt_load": "sphsim.interop",
-    "render_figure": "sphsim.figures",
-    "diagnostics_figure": "sphsim.figures",
+    "render": "sphsim.viz.rendering",
+    "yt_load": "sphsim.io.interop",
+    "render_figure": "sphsim.viz.figures",
+    "diagnostics_figure": "sphsim.viz.figures",
 }
 __all__ = sorted(_PUBLIC)
 

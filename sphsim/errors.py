@@ -8,3 +8,9 @@ on, an output folder that holds a run) is a SphsimError; each keeps its older ba
 
 class SphsimError(Exception):
     """Something sphsim refuses or cannot do; the message is one line naming what is wrong."""
+
+
+class ConfigError(SphsimError, ValueError):
+    """A scene that cannot run; the message names the dotted key. Defined here, below every layer,
+    because the layers below the config (an exact solution's lambda, a scene module) refuse
+    values in the config's terms too."""

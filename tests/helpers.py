@@ -1,5 +1,5 @@
 """Small builders shared by the tests."""
-from sphsim.config import scene_from_dict
+from sphsim.scene.config import scene_from_dict
 
 
 def scene(**sections):

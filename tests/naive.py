@@ -1,7 +1,7 @@
 """Obviously-correct O(N^2) NumPy references for the jitted loops."""
 import numpy as np
 
-from sphsim import kernels
+from sphsim.engine import kernels
 
 
 def pair_geometry(x, dim):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy.special import betainc
 
-from sphsim import analytic
+from sphsim.analysis import exact as analytic
 
 
 @pytest.mark.parametrize("dim", [1, 2, 3])

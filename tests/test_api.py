@@ -13,7 +13,7 @@ import pytest
 from click.testing import CliRunner
 
 import sphsim
-from sphsim import analytic
+from sphsim.analysis import exact as analytic
 from sphsim.cli import main
 
 from conftest import CONFIGS
@@ -62,11 +62,11 @@ def test_import_and_plotting_leave_the_backend_alone(tmp_path, short_run):
     code = f"""
 import sys, matplotlib
 matplotlib.use("svg")
-import sphsim, sphsim.plotting, sphsim.movie, sphsim.verify, sphsim.sweep.plot, sphsim.cli
+import sphsim, sphsim.viz.plotting, sphsim.viz.movie, sphsim.verify.cases, sphsim.sweep.plot, sphsim.cli
 fig = sphsim.plot_snapshot({snaps[-1]!r})
-sphsim.plotting.draw_snapshot(sphsim.read_snapshot({snaps[-1]!r}), "final.png")
+sphsim.viz.plotting.draw_snapshot(sphsim.read_snapshot({snaps[-1]!r}), "final.png")
 sphsim.make_movie({str(Path(snaps[0]).parent)!r}, "movie.gif")
-sphsim.verify.time_series_figure("series.png", [0, 1], [0, 1], [0, 1], "a", "b", "y", "t")
+sphsim.verify.cases.time_series_figure("series.png", [0, 1], [0, 1], [0, 1], "a", "b", "y", "t")
 print(matplotlib.get_backend(), "matplotlib.pyplot" in sys.modules, type(fig).__mro__[1].__name__)
 """
     done = python(code, tmp_path)
@@ -136,7 +136,7 @@ def test_read_diagnostics_columns(short_run):
     d = sphsim.read_diagnostics(summary["diagnostics"].parent)
     assert d["step"].dtype == np.int64 and list(d["step"]) == list(range(sim.step + 1))
     assert d["time"][-1] == 2.0 and d["total_energy"].dtype == np.float64
-    assert set(d) == set(sphsim.simulation.DIAGNOSTICS)
+    assert set(d) == set(sphsim.run.simulation.DIAGNOSTICS)
 
 
 def test_run_refuses_a_folder_holding_a_run(tmp_path):
@@ -224,8 +224,8 @@ def test_readme_python_api_runs_as_written(tmp_path):
 def test_the_stored_parameters_give_back_the_scene(config, extra):
     """Simulation.resume(folder) rebuilds the scene from a snapshot's /Parameters: every shipped
     scene, with 'auto' rules and variable_h's resolved keys, comes back as the same run."""
-    from sphsim.scenes import scene_from_parameters
-    from sphsim.simulation import resolved_parameters
+    from sphsim.scene.load import scene_from_parameters
+    from sphsim.scene.load import resolved_parameters
 
     if extra and config in ("collide", "sod"):
         extra = {"kernel.h": 0.05}

@@ -3,8 +3,8 @@ and what each gradient form gets right, on a lattice and on disordered particles
 import numpy as np
 import pytest
 
-from sphsim import approximation as ap
-from sphsim.lecture import lattice
+from sphsim.verify import approximation as ap
+from sphsim.verify.lecture import lattice
 import naive_lecture as nl
 
 KERNELS = [("cubic_spline", 1.2), ("gaussian", 1.1)]   # (kernel, h / lattice spacing); 5.5 dx: no lattice pair on the cut

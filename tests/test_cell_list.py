@@ -4,8 +4,8 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from sphsim.neighbours import brute
-from sphsim.neighbours.cell_list import CellListError, build_cells, neighbour_lists
+from sphsim.engine.neighbours import brute
+from sphsim.engine.neighbours.cell_list import CellListError, build_cells, neighbour_lists
 
 
 def assert_same_neighbours(x, dim, cut):
@@ -92,7 +92,7 @@ def test_bounds_are_numpy_min_and_max_nan_included_on_any_thread_count():
     chunk count."""
     import numba
 
-    from sphsim.neighbours.cell_list import _bounds, _bounds_parallel
+    from sphsim.engine.neighbours.cell_list import _bounds, _bounds_parallel
 
     rng = np.random.default_rng(3)
     cases = [rng.normal(size=(2, 10_001)), rng.normal(size=(3, 5))]
@@ -116,7 +116,7 @@ def test_bounds_are_numpy_min_and_max_nan_included_on_any_thread_count():
 def test_dense_counting_sort_is_the_same_in_any_number_of_chunks():
     """In parallel each thread counts and places a block of particles: the sort is stable, so
     order, cells and rows are the serial sort's whatever the number of blocks (threads)."""
-    from sphsim.neighbours.cell_list import _dense_cells, _dense_cells_parallel
+    from sphsim.engine.neighbours.cell_list import _dense_cells, _dense_cells_parallel
 
     rng = np.random.default_rng(9)
     shape = np.array([40, 30, 1], dtype=np.int64)

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from sphsim import io
+from sphsim.io import snapshot as io
 from sphsim.cli import main
-from sphsim.simulation import DIAGNOSTICS
+from sphsim.run.simulation import DIAGNOSTICS
 
 from conftest import CONFIGS
 

@@ -4,8 +4,8 @@ import numba
 import numpy as np
 import pytest
 
-from sphsim.analytic import profile_l1_error
-from sphsim.simulation import Simulation
+from sphsim.analysis.exact import profile_l1_error
+from sphsim.run.simulation import Simulation
 
 from helpers import scene
 

@@ -3,10 +3,10 @@ import math
 
 import pytest
 
-from sphsim.analytic import toy_star_lambda, toy_star_radius
-from sphsim.config import (ConfigError, apply_overrides, dotted_keys, flatten, foreign_sections,
+from sphsim.analysis.exact import toy_star_lambda, toy_star_radius
+from sphsim.scene.config import (ConfigError, apply_overrides, dotted_keys, flatten, foreign_sections,
                            load_scene, scene_from_dict)
-from sphsim.scenes.toy_star import auto_smoothing_length, derive
+from sphsim.scene.toy_star import auto_smoothing_length, derive
 
 from conftest import CONFIGS
 

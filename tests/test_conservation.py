@@ -1,7 +1,7 @@
 """Conservation: momentum without external forces; the centre of mass under toy gravity + damping."""
 import numpy as np
 
-from sphsim.simulation import Simulation
+from sphsim.run.simulation import Simulation
 
 from helpers import scene
 

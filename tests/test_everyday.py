@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from sphsim.cli import _load, main
-from sphsim.threads import SERIAL_BELOW, default_threads
+from sphsim.run.threads import SERIAL_BELOW, default_threads
 
 from conftest import CONFIGS
 
@@ -19,7 +19,7 @@ SHORT = ["--set", "time.t_end=2", "--set", "output.every=1"]
 
 # `sphsim run ...` in a process that prints, last, how many compile servers it started.
 _COUNTING_SERVERS = """
-import sys, sphsim.compile as c
+import sys, sphsim.engine.compiler as c
 started = []
 init = c._Server.__init__
 c._Server.__init__ = lambda self: (started.append(1), init(self))[1]

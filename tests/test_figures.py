@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from sphsim import io
+from sphsim.io import snapshot as io
 from sphsim.cli import main
-from sphsim.particles import new_particles
+from sphsim.engine.particles import new_particles
 
 
 def invoke(*args):
@@ -13,8 +13,8 @@ def invoke(*args):
 
 
 def test_plot_dir_draws_the_diagnostics_over_time(short_run, tmp_path):
-    from sphsim.diagnostics import read_diagnostics
-    from sphsim.figures import diagnostics_figure
+    from sphsim.run.diagnostics import read_diagnostics
+    from sphsim.viz.figures import diagnostics_figure
 
     _, summary = short_run
     folder = summary["snapshots"][0].parent
@@ -38,7 +38,7 @@ def test_plot_dir_without_diagnostics_is_one_line(tmp_path):
 
 
 def test_plot_render_shows_the_render_and_the_difference_from_the_exact_star(short_run, tmp_path):
-    from sphsim.figures import render_figure
+    from sphsim.viz.figures import render_figure
 
     _, summary = short_run
     snap_path = summary["snapshots"][-1]
@@ -66,8 +66,8 @@ def test_end_of_run_figure_renders_above_the_threshold(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from sphsim.plotting import RENDER_ABOVE
-    from sphsim.plotting import _star_figure
+    from sphsim.viz.plotting import RENDER_ABOVE
+    from sphsim.viz.plotting import _star_figure
 
     rng = np.random.default_rng(0)
     for n in (RENDER_ABOVE, RENDER_ABOVE + 1):
@@ -88,7 +88,7 @@ def test_end_of_run_figure_renders_above_the_threshold(tmp_path):
 def test_movie_render_has_one_extent_and_a_progress_bar(short_run, tmp_path):
     from PIL import Image
 
-    from sphsim.render_movie import rendered_frames
+    from sphsim.viz.render_movie import rendered_frames
 
     _, summary = short_run
     folder = summary["snapshots"][0].parent

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from sphsim import kernels
-from sphsim.particles import new_particles
-from sphsim.scenes.toy_star import derive
-from sphsim.simulation import Forces
+from sphsim.engine import kernels
+from sphsim.engine.particles import new_particles
+from sphsim.scene.toy_star import derive
+from sphsim.run.simulation import Forces
 
 from helpers import scene, unpermute
 import naive

@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from sphsim.cli import main
-from sphsim.config import ConfigError, apply_overrides, dotted_keys, scene_from_dict
+from sphsim.scene.config import ConfigError, apply_overrides, dotted_keys, scene_from_dict
 
 from conftest import CONFIGS
 
@@ -132,7 +132,7 @@ def test_yaml_bombs_are_refused_or_read_within_time_and_memory(tmp_path, width, 
     import time
     import tracemalloc
 
-    from sphsim.config import load_scene
+    from sphsim.scene.config import load_scene
 
     config = tmp_path / "bomb.yaml"
     section, _, name = key.rpartition(".")

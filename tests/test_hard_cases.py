@@ -4,10 +4,10 @@ import numba
 import numpy as np
 import pytest
 
-from sphsim import kernels
-from sphsim.config import load_scene, scene_from_dict
-from sphsim.particles import new_particles
-from sphsim.simulation import Simulation, diagnostics
+from sphsim.engine import kernels
+from sphsim.scene.config import load_scene, scene_from_dict
+from sphsim.engine.particles import new_particles
+from sphsim.run.simulation import Simulation, diagnostics
 
 from conftest import CONFIGS
 
@@ -69,7 +69,7 @@ def test_particle_a_million_radii_away():
     sim = with_state(sim, x)
     import tracemalloc
 
-    from sphsim.neighbours.cell_list import build_cells
+    from sphsim.engine.neighbours.cell_list import build_cells
 
     tracemalloc.start()   # what binning this state really allocates (counters included)
     try:

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from sphsim import kernels
+from sphsim.engine import kernels
 
 ALL = sorted(kernels.KERNELS)
 # Mass of exp(-q^2)/pi^(d/2) beyond q = 5, where the Gaussian kernel stops (1 - P(d/2, 25)).
@@ -106,8 +106,8 @@ def _relaxed_lattice(kind, neighbours, t_end=15.0):
     """A perturbed square lattice (spacing a, offsets up to 0.1a) filling the 2D toy star's disc,
     relaxed with damping into the star at a fixed h holding `neighbours` inside the support."""
     from helpers import perturbed_disc, scene
-    from sphsim.particles import new_particles
-    from sphsim.simulation import Simulation
+    from sphsim.engine.particles import new_particles
+    from sphsim.run.simulation import Simulation
 
     radius = 0.75
     pts = perturbed_disc(radius, 900, seed=1)
@@ -167,12 +167,12 @@ def test_branch_free_forms_give_the_kernels_values(name, dim):
 def test_the_branch_free_form_where_a_loop_vectorises_the_plain_one_elsewhere():
     """Fixed h in 2D/3D: the density loop and a force loop without a signal speed take w_dwq_all;
     a force loop with one (viscosity: scalar anyway), 1D, and variable h take w_dwq."""
-    from sphsim.scheme import generate_source
+    from sphsim.engine.scheme import generate_source
 
     def kernels_called(*args):
         source = generate_source(*args)
         imported = {line.split()[-1]: line.split()[3] for line in source.splitlines()
-                    if line.startswith("from sphsim.kernels")}
+                    if line.startswith("from sphsim.engine.kernels")}
         return [imported[line.split("=")[1].split("(")[0].strip()] for line in source.splitlines()
                 if line.strip().startswith(("w, g = kernel", "wj, gj = kernel"))]
 

@@ -2,7 +2,7 @@
 from click.testing import CliRunner
 
 from sphsim.cli import main
-from sphsim.lecture import energy_forms
+from sphsim.verify.lecture import energy_forms
 
 
 def test_energy_forms_case_rows_and_figure(tmp_path):
@@ -26,7 +26,7 @@ def test_verify_knows_the_lecture_cases():
 def test_approximation_case_rows_and_figures(tmp_path):
     """Quick size. Measured: order 1.98 (cubic) and 1.98 (Gaussian); at 20% disorder on 32^2
     the difference forms 0.05-0.09 against 0.8-2.9 for the other three."""
-    from sphsim.lecture import approximation
+    from sphsim.verify.lecture import approximation
 
     rows = approximation(True, tmp_path)
     orders = [r["sph"] for r in rows if r["quantity"] == "order of <A> error in h"]

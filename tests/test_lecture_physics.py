@@ -3,10 +3,10 @@ references and the conservation laws the lecture states for each."""
 import numpy as np
 import pytest
 
-from sphsim import verify
-from sphsim.config import ConfigError, load_scene
-from sphsim.scenes.toy_star import derive
-from sphsim.simulation import Forces, Simulation, diagnostics
+from sphsim.verify import cases as verify
+from sphsim.scene.config import ConfigError, load_scene
+from sphsim.scene.toy_star import derive
+from sphsim.run.simulation import Forces, Simulation, diagnostics
 
 from conftest import CONFIGS
 from helpers import scene, unpermute

@@ -11,7 +11,7 @@ import pytest
 from click.testing import CliRunner
 
 from sphsim.cli import main
-from sphsim.lock import FolderLock, FolderLocked
+from sphsim.run.lock import FolderLock, FolderLocked
 
 from conftest import CONFIGS
 from helpers import cli, wait_for
@@ -60,7 +60,7 @@ def test_overwrite_of_a_hash_name_leaves_the_prefix_folder_alone(tmp_path):
 
 
 def test_collide_from_takes_the_folder_literally(tmp_path):
-    from sphsim.config import apply_overrides
+    from sphsim.scene.config import apply_overrides
 
     # what `collide --from` and the sweep runner pass: a (key, value) pair is never YAML
     data = apply_overrides({}, [("star1.relaxed", "a #b/relaxed_star1.h5"), ("output.dir", "yes")])
@@ -79,7 +79,7 @@ def test_a_folder_lock_refuses_a_second_holder_and_names_the_first(tmp_path):
 
 
 def test_a_lock_left_by_a_killed_process_is_stale(tmp_path):
-    code = ("import sys, time; from sphsim.lock import FolderLock; FolderLock(sys.argv[1]).acquire(); "
+    code = ("import sys, time; from sphsim.run.lock import FolderLock; FolderLock(sys.argv[1]).acquire(); "
             "print('locked', flush=True); time.sleep(60)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.PIPE, text=True)
     assert proc.stdout.readline().strip() == "locked"
@@ -116,7 +116,7 @@ def test_two_runs_into_one_folder_the_second_is_refused(tmp_path):
 
 
 def test_sweep_run_folders_are_locked_and_literal(tmp_path):
-    from sphsim.config import read_yaml
+    from sphsim.scene.config import read_yaml
     from sphsim.sweep.runner import execute
 
     data = read_yaml(COLLAPSE)
@@ -128,7 +128,7 @@ def test_sweep_run_folders_are_locked_and_literal(tmp_path):
     assert busy["status"] == "failed" and "in use by another run" in busy["error"], busy
     done = execute(data, sets, str(folder), ["final"])
     assert done["status"] == "ok", done
-    assert (folder / "snapshot_0002.h5").is_file() and not (folder / ".sphsim.lock").exists()
+    assert (folder / "snapshot_0002.h5").is_file() and not (folder / ".sphsim.run.lock").exists()
 
 
 # -- 3. bounded input ------------------------------------------------------------------------------
@@ -327,7 +327,7 @@ def small_disk(tmp_path):
 
 
 def test_disk_full_mid_run_is_one_line_and_leaves_only_whole_files(small_disk):
-    from sphsim.io import read_snapshot
+    from sphsim.io.snapshot import read_snapshot
 
     out = small_disk / "run"
     result = invoke("run", COLLAPSE, *LONG, "-o", out)
@@ -340,8 +340,8 @@ def test_disk_full_mid_run_is_one_line_and_leaves_only_whole_files(small_disk):
 
 
 def test_a_restart_file_that_cannot_be_written_on_a_signal_says_so(small_disk):
-    from sphsim.config import load_scene
-    from sphsim.simulation import RunInterrupted, Simulation
+    from sphsim.scene.config import load_scene
+    from sphsim.run.simulation import RunInterrupted, Simulation
 
     out = small_disk / "run"
     scene = load_scene(COLLAPSE, ["particles.n=400", "time.t_end=4", "output.every=4", ("output.dir", str(out))])
@@ -376,11 +376,11 @@ def test_output_paths_that_cannot_be_written_are_one_line_exit_2(tiny_run, comma
 # -- 6. snapshots in the order of their number ------------------------------------------------------
 
 def test_more_than_ten_thousand_snapshots_stay_in_order(tiny_run, tmp_path):
-    from sphsim import quantities
-    from sphsim.io import snapshot_path, write_snapshot
-    from sphsim.movie import snapshot_files
-    from sphsim.simulation import state_from_snapshot
-    from sphsim.io import read_snapshot
+    from sphsim.sweep import quantities
+    from sphsim.io.snapshot import snapshot_path, write_snapshot
+    from sphsim.viz.movie import snapshot_files
+    from sphsim.run.simulation import state_from_snapshot
+    from sphsim.io.snapshot import read_snapshot
 
     snap = read_snapshot(tiny_run / "snapshot_0000.h5")
     state = state_from_snapshot(snap)
@@ -416,7 +416,7 @@ def test_a_signal_that_surfaces_as_numbas_system_error_is_the_same_one_line(monk
     """A KeyboardInterrupt raised while a numba dispatcher returns reaches us as SystemError
     ("returned a result with an exception set", caused by it): seen 1 in ~40 runs of the test
     above, as a traceback with exit status 1."""
-    import sphsim.cli_run as cli_run
+    import sphsim.cli.run_scene as cli_run
 
     def interrupted_inside_numba(*args):
         try:
@@ -438,7 +438,7 @@ def test_a_signal_that_surfaces_as_numbas_system_error_is_the_same_one_line(monk
     (["time.dt=5"], "beyond checks.max_extent x the starting extent"),
 ])
 def test_an_unphysical_state_stops_the_run_and_keeps_the_last_good_snapshot(tmp_path, sets, message):
-    from sphsim.io import read_snapshot
+    from sphsim.io.snapshot import read_snapshot
 
     out = tmp_path / "run"
     args = [a for s in sets + ["particles.n=100"] for a in ("--set", s)]

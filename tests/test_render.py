@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from sphsim import io
-from sphsim.analytic import profile_l1_error, toy_star_density
-from sphsim.kernels import KERNELS, kernel_module
-from sphsim.particles import new_particles
-from sphsim.rendering import RenderError, kernel_table, render
+from sphsim.io import snapshot as io
+from sphsim.analysis.exact import profile_l1_error, toy_star_density
+from sphsim.engine.kernels import KERNELS, kernel_module
+from sphsim.engine.particles import new_particles
+from sphsim.viz.rendering import RenderError, kernel_table, render
 
 import naive
 from helpers import scene
@@ -136,7 +136,7 @@ def settled_star(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("settle")
     n = 1600
     base = scene(dim=2, particles={"n": n})
-    from sphsim.scenes.toy_star import derive
+    from sphsim.scene.toy_star import derive
 
     d = derive(base)
     star = (d.lam, base.eos.k, base.eos.n, d.radius)
@@ -148,7 +148,7 @@ def settled_star(tmp_path_factory):
     x[0], x[1] = ri * np.cos(theta), ri * np.sin(theta)
     start = new_particles(x, np.zeros((3, n)), np.full(n, base.star.mass / n), d.h)
     io.write_snapshot(tmp / "start.h5", start, 0.0, 0, 2, {"kernel.kind": base.kernel.kind})
-    from sphsim.simulation import Simulation
+    from sphsim.run.simulation import Simulation
 
     run = scene(dim=2, particles={"n": n}, initial={"from": str(tmp / "start.h5")},
                 time={"t_end": 10.0, "dt": 0.04}, output={"every": 10.0})
@@ -175,7 +175,7 @@ def test_yt_projection_agrees_with_the_column_density(tmp_path):
     """yt_load opens the file in code units with every particle in its domain; its SPH
     projection and sphsim.render agree at the centre and in total mass."""
     pytest.importorskip("yt")
-    from sphsim.interop import yt_load
+    from sphsim.io.interop import yt_load
 
     snap = write_star(tmp_path / "s.h5", 3, 800, 0.12)
     ds = yt_load(tmp_path / "s.h5")
@@ -228,6 +228,6 @@ def test_bad_render_requests_name_the_problem(short_run, tmp_path):
 
 def test_sphsim_render_is_the_function_even_after_its_module_is_imported():
     import sphsim
-    import sphsim.figures  # noqa: F401  (imports sphsim.rendering)
+    import sphsim.viz.figures  # noqa: F401  (imports sphsim.viz.rendering)
 
     assert sphsim.render is render and callable(sphsim.yt_load)

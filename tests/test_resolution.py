@@ -4,9 +4,9 @@ import pytest
 from scipy.spatial import cKDTree
 
 from helpers import perturbed_disc, scene
-from sphsim import resolution
-from sphsim.config import ConfigError
-from sphsim.scenes import scene_module
+from sphsim.scene import resolution
+from sphsim.scene.config import ConfigError
+from sphsim.scene.registry import scene_module
 
 
 def mean_count(x, radius, inner):
@@ -26,7 +26,7 @@ def test_fixed_h_holds_the_asked_neighbour_count(dim, kind, target):
     sc = scene(dim=dim, particles={"n": 8000}, kernel={"kind": kind, "h": 0.01, "neighbours": target})
     module = scene_module("toy_star")
     derived = module.derive(sc)
-    S, _ = module.initial_state(sc, derived)
+    S, _ = module.initial_state(sc, derived, relax=None)   # a cloud at t = 0: nothing to relax
     support = 2.0 * derived.h
     x = S.x[:dim]
     inner = np.linalg.norm(x, axis=0) < 0.75 - support
@@ -38,8 +38,8 @@ def test_variable_h_holds_the_asked_neighbour_count():
     # the 2D star's disc: the mean count inside each inner particle's own support 2 h_i is the
     # target. (A Poisson cloud would not do: its rho_i carries the self term m W(0) on top of the
     # mean, 9/N_ngb of it for wendland_c4, and comes out ~11% short.)
-    from sphsim.particles import new_particles
-    from sphsim.simulation import Simulation
+    from sphsim.engine.particles import new_particles
+    from sphsim.run.simulation import Simulation
 
     target, radius = 60, 0.75
     pts = perturbed_disc(radius, 3000, seed=3)
@@ -55,7 +55,7 @@ def test_variable_h_holds_the_asked_neighbour_count():
 
 
 def test_auto_follows_the_law_and_is_recorded():
-    from sphsim.simulation import resolved_parameters
+    from sphsim.scene.load import resolved_parameters
 
     for dim, n in ((1, 100), (2, 400), (2, 6400), (3, 1000)):
         sc = scene(dim=dim, particles={"n": n}, kernel={"kind": "wendland_c4", "neighbours": "auto"})

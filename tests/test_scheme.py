@@ -7,20 +7,20 @@ import sys
 import numpy as np
 import pytest
 
-from sphsim.scheme import generate_source
-from sphsim.simulation import Simulation
+from sphsim.engine.scheme import generate_source
+from sphsim.run.simulation import Simulation
 
 from helpers import scene
 
 PROBE = """
 import json, sys
-from sphsim.config import scene_from_dict
-from sphsim.simulation import Simulation
+from sphsim.scene.config import scene_from_dict
+from sphsim.run.simulation import Simulation
 sim = Simulation(scene_from_dict({"effects": %s, "particles": {"n": 50}}))
 sim.advance()
-loops = [sim.forces.module.density.pick(), sim.forces.module.accelerations.pick()]   # sphsim._jit.Twins
+loops = [sim.forces.module.density.pick(), sim.forces.module.accelerations.pick()]   # sphsim.engine.jit.Twins
 print(json.dumps({
-    "effect_modules": sorted(m for m in sys.modules if m.startswith("sphsim.physics.")),
+    "effect_modules": sorted(m for m in sys.modules if m.startswith("sphsim.engine.physics.")),
     "hits": sum(sum(f.stats.cache_hits.values()) for f in loops),
     "misses": sum(sum(f.stats.cache_misses.values()) for f in loops),
 }))
@@ -38,8 +38,8 @@ def probe(effects, cache_dir):
 def test_effects_not_named_are_never_imported_and_second_process_hits_the_cache(tmp_path):
     assert not list(tmp_path.rglob("*.nbi"))
     first = probe(["pressure"], tmp_path)
-    assert first["effect_modules"] == ["sphsim.physics.polytropic", "sphsim.physics.pressure"]
-    # The scheme was compiled in this first process's compile server (sphsim/compile.py), which
+    assert first["effect_modules"] == ["sphsim.engine.physics.polytropic", "sphsim.engine.physics.pressure"]
+    # The scheme was compiled in this first process's compile server (sphsim/engine/compiler.py), which
     # wrote numba's cache; the process itself then loaded it from there, like every later one.
     assert list(tmp_path.rglob("*.nbi")) and first["misses"] == 0 and first["hits"] >= 2
     second = probe(["pressure"], tmp_path)
@@ -49,7 +49,7 @@ def test_effects_not_named_are_never_imported_and_second_process_hits_the_cache(
 def test_generated_loops_call_only_the_named_terms():
     source = generate_source("cubic_spline", 2, ["toy_gravity"], None)
     accelerations = source.split("def accelerations")[1]
-    assert "from sphsim.physics.toy_gravity import term as term0" in source
+    assert "from sphsim.engine.physics.toy_gravity import term as term0" in source
     assert "term0(i, S, prm0)" in accelerations
     assert "pressure" not in source and "damping" not in source
     assert "def equation_of_state" not in source
@@ -100,7 +100,7 @@ def _arrays(args):
     (3, ["pressure", "viscosity", "variable_h"]),
 ])
 def test_serial_and_parallel_twins_of_every_driver_give_the_same_bits(dim, effects):
-    """One thread runs the serial twins (sphsim._jit.Twins), two the parallel ones: each driver's
+    """One thread runs the serial twins (sphsim.engine.jit.Twins), two the parallel ones: each driver's
     twins, called on the same arguments, must write the same bits (the force loop written inline
     in its prange loop differed by 1e-15 in 558 of 800 accelerations)."""
     sim = Simulation(scene(dim=dim, effects=effects, particles={"n": 400}, time={"dt": "auto"}))

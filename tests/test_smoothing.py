@@ -5,11 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from sphsim.particles import new_particles
-from sphsim.scheme import generate_source
-from sphsim.scenes.toy_star import derive
-from sphsim.simulation import Forces
-from sphsim.smoothing.adaptive import AT_H_MIN, AT_LIMIT, CONVERGED, newton_update
+from sphsim.engine.particles import new_particles
+from sphsim.engine.scheme import generate_source
+from sphsim.scene.toy_star import derive
+from sphsim.run.simulation import Forces
+from sphsim.engine.smoothing.adaptive import AT_H_MIN, AT_LIMIT, CONVERGED, newton_update
 
 from helpers import scene, unpermute
 import naive
@@ -88,7 +88,7 @@ def test_effect_order_gives_the_same_module_and_the_same_bits(smoothing):
 
 
 def test_reorder_reuses_only_states_it_returned_and_never_gathers_in_place():
-    from sphsim.smoothing import Reorder
+    from sphsim.engine.smoothing import Reorder
 
     rng = np.random.default_rng(3)
     S0 = new_particles(rng.random((3, 50)), rng.random((3, 50)), rng.random(50), 0.1)
@@ -126,7 +126,7 @@ def test_adaptive_h_is_bitwise_identical_on_one_and_two_threads():
     """The tree's walk and the h solve run in parallel; each particle's sums keep their order."""
     import numba
 
-    from sphsim.simulation import Simulation
+    from sphsim.run.simulation import Simulation
 
     def run(threads):
         before = numba.get_num_threads()

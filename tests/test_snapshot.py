@@ -3,7 +3,7 @@ import h5py
 import numpy as np
 import pytest
 
-from sphsim import io
+from sphsim.io import snapshot as io
 
 
 def test_snapshot_series_from_initial_state_to_t_end(short_run):
@@ -96,7 +96,7 @@ def test_damaged_snapshots_are_reported(short_run, tmp_path, damage):
     (1e9, 1.0, 0.01, [1.0, 2.0, 1e9 - 1, 1e9], None),   # computed on demand: no list of 1e9 times
 ])
 def test_output_schedule(t_end, every, dt, times, steps):
-    from sphsim.simulation import OutputSchedule
+    from sphsim.run.simulation import OutputSchedule
 
     schedule = OutputSchedule(t_end, every)
     shown = range(schedule.count) if schedule.count <= 4 else [0, 1, schedule.count - 2, schedule.count - 1]

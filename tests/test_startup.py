@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from sphsim import figure_helper
+from sphsim.viz import figure_helper
 from sphsim.cli import main
-from sphsim.io import read_snapshot, write_snapshot
-from sphsim.particles import new_particles
-from sphsim.plotting import RENDER_ABOVE, draw_snapshot
+from sphsim.io.snapshot import read_snapshot, write_snapshot
+from sphsim.engine.particles import new_particles
+from sphsim.viz.plotting import RENDER_ABOVE, draw_snapshot
 
 from conftest import CONFIGS
 from helpers import cli

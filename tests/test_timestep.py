@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from sphsim.integrators import courant_dt, force_dt
-from sphsim.simulation import Simulation
+from sphsim.engine.integrators import courant_dt, force_dt
+from sphsim.run.simulation import Simulation
 
 from helpers import scene
 from test_collapse import settled_error

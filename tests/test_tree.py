@@ -3,7 +3,7 @@ far away, a dense clump; and what each particle's candidates cost against its ow
 import numpy as np
 import pytest
 
-from sphsim.neighbours.tree import build_tree, candidate_ranges, node_limits
+from sphsim.engine.neighbours.tree import build_tree, candidate_ranges, node_limits
 
 SUPPORT = 2.0
 
@@ -90,7 +90,7 @@ def test_dense_clump_costs_its_own_neighbour_count():
 
 
 def test_non_finite_positions_are_refused():
-    from sphsim.neighbours.cell_list import CellListError
+    from sphsim.engine.neighbours.cell_list import CellListError
 
     with pytest.raises(CellListError, match="non-finite"):
         build_tree(padded(np.array([[0.0, np.nan, 1.0]])), 1)
@@ -103,7 +103,7 @@ def test_neighbour_lists_hold_exactly_the_pairs_within_either_reach(dim):
     a coincident pair)."""
     import numba
 
-    from sphsim.neighbours.lists import neighbour_lists
+    from sphsim.engine.neighbours.lists import neighbour_lists
 
     rng = np.random.default_rng(20 + dim)
     n = 500
@@ -155,8 +155,8 @@ def test_neighbour_lists_agree_with_themselves_at_the_cut():
     lists held unwritten slots and a near neighbour went missing)."""
     import numba
 
-    from sphsim.neighbours import Ranges
-    from sphsim.neighbours.lists import neighbour_lists
+    from sphsim.engine.neighbours import Ranges
+    from sphsim.engine.neighbours.lists import neighbour_lists
 
     rng = np.random.default_rng(11)
     n, s = 3001, 0.17

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from sphsim.particles import new_particles
-from sphsim.scheme import generate_source
-from sphsim.scenes.toy_star import derive
-from sphsim.simulation import Forces, Simulation, diagnostics, resolved_parameters
+from sphsim.engine.particles import new_particles
+from sphsim.engine.scheme import generate_source
+from sphsim.scene.toy_star import derive
+from sphsim.run.simulation import Forces, Simulation, diagnostics, resolved_parameters
 
 from helpers import scene, unpermute
 import naive
@@ -249,8 +249,8 @@ def test_second_order_prediction_from_the_last_newton_step_takes_fewer_passes():
 def test_memory_check_counts_the_neighbour_lists(monkeypatch):
     """A scene that fits with fixed h is refused with variable h when its lists would not fit
     (one line naming the particle count and the memory), and the message says how much."""
-    import sphsim.simulation as simulation
-    from sphsim.config import ConfigError
+    import sphsim.run.simulation as simulation
+    from sphsim.scene.config import ConfigError
 
     n = 100_000
     fixed = scene(dim=2, effects=["pressure"], particles={"n": n})
@@ -267,7 +267,7 @@ def test_a_fast_particle_gets_room_to_move_but_never_half_the_star():
     support: one particle at 1e4 times the others' speed lists its neighbours, not the star
     (uncapped, a 2e5-particle collapse at too large a dt asked for 112 GiB of lists before the
     step's clean Courant error)."""
-    from sphsim.smoothing.adaptive import MOTION_STEPS, SLACK_CAP
+    from sphsim.engine.smoothing.adaptive import MOTION_STEPS, SLACK_CAP
 
     sim = Simulation(scene(dim=2, effects=["pressure", "toy_gravity", "damping", "variable_h"],
                            particles={"n": 400}, time={"dt": 0.01, "t_end": 1e9}, output={"every": 1e9}))

@@ -4,6 +4,9 @@ spec.py    the sweep file -> frozen dataclasses -> points (each a list of --set 
 runner.py  the Dask task, the local cluster or an existing scheduler, progress
 table.py   DIR/results.csv, appended as runs finish (what makes a sweep resumable)
 plot.py    --plot: a quantity against a varied parameter, or error against wall time
+quantities.py  what a sweep records from a run folder (errors, periods, wall time)
+
+May import: `sphsim.viz` and everything below it. Independent of `sphsim.verify`.
 """
 from sphsim.sweep.runner import RESULTS, execute, run_sweep
 from sphsim.sweep.spec import Point, Sweep, SweepError, load_sweep, parse_sweep, points

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from sphsim._figure import subplots
+from sphsim.viz._figure import subplots
 from sphsim.sweep.spec import SweepError
 from sphsim.sweep.table import read_results
 
@@ -156,7 +156,7 @@ def plot_sweep(directory):
 
 def sweep_figures(directory):
     """{file name: Figure}: sweep.png, and pareto.png where the sweep names plot.pareto."""
-    from sphsim import quantities
+    from sphsim.sweep import quantities
 
     directory = Path(directory)
     spec, rows = load(directory)

@@ -37,11 +37,11 @@ def execute(scene_data, overrides, folder, record, threads=1):
     that fails (bad combination, blow-up) comes back as status 'failed' with its error."""
     import numba
 
-    from sphsim import quantities
-    from sphsim.config import scene_with_overrides
-    from sphsim.simulation import Simulation, check_memory
+    from sphsim.sweep import quantities
+    from sphsim.scene.config import scene_with_overrides
+    from sphsim.run.simulation import Simulation, check_memory
 
-    from sphsim.lock import FolderLock
+    from sphsim.run.lock import FolderLock
 
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
     started = time.perf_counter()
@@ -105,7 +105,7 @@ def run_sweep(sweep, output, scheduler=None, workers=None, retry_failed=False, e
 
 
 def _locked(out):
-    from sphsim.lock import locked
+    from sphsim.run.lock import locked
 
     return locked(out, SweepError, "--output")
 

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sphsim import quantities
-from sphsim.bounds import short
-from sphsim.config import ConfigError, find_file, flatten, read_yaml, scene_with_overrides, suggest
+from sphsim.sweep import quantities
+from sphsim.scene.bounds import short
+from sphsim.scene.config import ConfigError, find_file, flatten, read_yaml, scene_with_overrides, suggest
 
 TOP_KEYS = ("scene", "set", "vary", "combine", "repeats", "seed_key", "record", "plot")
 RANGE_KEYS = ("start", "stop", "num", "log")
@@ -276,7 +276,7 @@ def _check_size(sweep):
 def _resolve(data, sets, where, count=False):
     """{dotted key: value} of the base scene with `sets` applied (and its particle count), or a
     SweepError."""
-    from sphsim.scenes import scene_module
+    from sphsim.scene.registry import scene_module
 
     try:
         scene = scene_with_overrides(data, sets)

@@ -16,7 +16,7 @@ NOTES = ("error", "folder")
 
 
 def table_columns(sweep):
-    from sphsim import quantities
+    from sphsim.sweep import quantities
 
     recorded = [c for c in quantities.columns(sweep.record) if c != "wall_s"]
     return [*FIXED, *sweep.varied, *TRAILING, *recorded, *NOTES]

@@ -1,0 +1,5 @@
+"""`python -m sphsim`: the `sphsim` command."""
+from sphsim.cli.commands import entry
+
+if __name__ == "__main__":
+    entry()

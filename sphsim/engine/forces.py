@@ -1,0 +1,90 @@
+"""Forces: density, equation of state and accelerations with exactly the scene's effects."""
+from time import perf_counter
+
+from sphsim.engine import kernels, physics
+from sphsim.engine.scheme import load_scheme_module, term_effects
+from sphsim.engine.smoothing import scheme_module
+
+
+class Forces:
+    """Callable: S -> S re-ordered for the neighbour search, with rho, P, u, cs, a, dudt, vsig
+    (and, with adaptive smoothing, h and Omega) filled in.
+
+    `follow` names arrays the caller keeps beside the state (the integrator's half-step
+    velocities): they are re-ordered in place with it, so no caller ever sees the order.
+    A state this returned becomes, once handed back, the buffer of a later result (see
+    smoothing.Reorder): copy an evaluated state to keep it past the next evaluation."""
+
+    def __init__(self, scene, derived):
+        kmod = kernels.kernel_module(scene.kernel.kind)
+        effects = [physics.effect_module(name) for name in term_effects(scene.effects)]
+        self.needs_eos = any(mod.NEEDS_EOS for mod in effects)
+        self.evolves_u = any(getattr(mod, "EVOLVES_U", False) for mod in effects)
+        # energy.form: total: the integrator evolves e = v^2/2 + u, and S.dudt carries de/dt.
+        self.evolves_e = self.evolves_u and scene.energy.form == "total"
+        self._add_work = physics.effect_module("energy").add_work if self.evolves_e else None
+        eos_name = scene.eos.kind if self.needs_eos else None
+        self.module = load_scheme_module(scene.kernel.kind, scene.dim, scene.effects, eos_name)
+        self.params = [mod.params(scene, derived) for mod in effects]
+        self._prepares = [(n, mod.prepare) for n, mod in enumerate(effects) if hasattr(mod, "prepare")]
+        self._potentials = [(mod.potential_energy, n) for n, mod in enumerate(effects)
+                            if hasattr(mod, "potential_energy")]
+        self._max_dts = [(mod.max_dt, n) for n, mod in enumerate(effects) if hasattr(mod, "max_dt")]
+        self.eos_params = physics.eos_module(eos_name).params(scene, derived) if eos_name else None
+        self.dim, self.h = scene.dim, derived.h
+        self.cut = kmod.SUPPORT * derived.h
+        self.smoothing = scheme_module(scene.effects).Smoothing(scene, derived, kmod)
+        self.wnorm = kmod.SIGMA[scene.dim - 1] / derived.h**scene.dim   # fixed h's W(0) / m
+        self.timings = dict(neighbours=0.0, density=0.0, force=0.0)   # seconds, accumulated
+        self._overwritten = ("rho", "a", "dudt", "vsig", "omega") + (("P", "P_rho2", "cs") if self.needs_eos else ())
+
+    def __call__(self, S, dt=None, follow=()):
+        """The evaluated state; dt (the step that led here) lets adaptive smoothing predict h."""
+        before = dict(self.smoothing.timings)
+        S, geometry = self.smoothing.density(self.module, S, self._overwritten, dt)
+        for phase in before:
+            self.timings[phase] += self.smoothing.timings[phase] - before[phase]
+        t0 = perf_counter()
+        if self.needs_eos:
+            self.module.equation_of_state(S, self.eos_params)
+        for n, prepare in self._prepares:
+            self.params[n] = prepare(S, self.params[n])
+        self.module.accelerations(S, *geometry, *self.params)
+        if self.evolves_e:
+            self._add_work(S)
+        self.timings["force"] += perf_counter() - t0
+        order = self.smoothing.last_order   # None: the evaluation kept the order
+        for arr in follow if order is not None else ():
+            self.smoothing.reorder.follow(arr, order)
+        return S
+
+    def carried(self):
+        """{name: array} the run carries beyond the state, in its order (the smoothing scheme's:
+        adaptive h's dh/dt, from which the next step predicts h): stored in snapshots, so a
+        resumed run is bitwise the uninterrupted one."""
+        return self.smoothing.carried()
+
+    def restore(self, carried):
+        """Take back what carried() gave, read from a snapshot (absent keys are left alone)."""
+        self.smoothing.restore(carried)
+
+    @property
+    def smoothing_report(self):
+        """What went wrong in the last h solve (adaptive smoothing), if anything; else None."""
+        return self.smoothing.report
+
+    @property
+    def last_cells(self):
+        """The fixed-h cell list of the last evaluation (None under adaptive smoothing)."""
+        return getattr(self.smoothing, "last_cells", None)
+
+    @property
+    def h_params(self):
+        return getattr(self.smoothing, "params", None)
+
+    def max_dt(self, factor):
+        """The smallest step any effect's own timescale allows (inf if none has one)."""
+        return min([dt(self.params[n], factor) for dt, n in self._max_dts], default=float("inf"))
+
+    def potential_energy(self, S):
+        return sum(energy(S, self.params[n]) for energy, n in self._potentials)

@@ -1,0 +1,39 @@
+"""Artificial viscosity (Monaghan 1992, ARA&A 30, 543), for approaching pairs only.
+
+Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij,  mu_ij = h v_ij.x_ij / (r_ij^2 + 0.01 h^2),
+with c_ij, rho_ij pair means (and h, grad W pair means under variable h). Adds -m_j Pi_ij grad_i W_ij to dv_i/dt and
+(1/2) m_j Pi_ij v_ij.grad_i W_ij to du_i/dt, so the kinetic energy it removes becomes heat.
+"""
+import math
+from typing import NamedTuple
+
+from sphsim.engine.jit import jit_term
+
+STAGE = "pair"
+NEEDS_EOS = True
+SIGNAL_SPEED = True   # its approach speed can exceed the sound speed: tracked per pair
+
+
+class ViscosityParams(NamedTuple):
+    alpha: float
+    beta: float
+
+
+def params(scene, derived):
+    return ViscosityParams(alpha=scene.viscosity.alpha, beta=scene.viscosity.beta)
+
+
+@jit_term
+def term(i, j, dx, dy, dz, w, Fi, Fj, h, S, prm):
+    """-m_j Pi_ij grad_i W_ij (and its heating); signal speed c_ij + approach speed."""
+    vx, vy, vz = S.v[0, i] - S.v[0, j], S.v[1, i] - S.v[1, j], S.v[2, i] - S.v[2, j]
+    vr = vx * dx + vy * dy + vz * dz
+    if vr >= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    r2 = dx * dx + dy * dy + dz * dz
+    mu = h * vr / (r2 + 0.01 * h * h)
+    c_ij = 0.5 * (S.cs[i] + S.cs[j])
+    pi_ij = (-prm.alpha * c_ij * mu + prm.beta * mu * mu) / (0.5 * (S.rho[i] + S.rho[j]))
+    s = -S.m[j] * pi_ij * 0.5 * (Fi + Fj)   # the mean gradient keeps the pair antisymmetric
+    vsig = c_ij - vr / math.sqrt(r2)
+    return s * dx, s * dy, s * dz, -0.5 * s * vr, vsig

@@ -1,0 +1,62 @@
+"""A scene from a shipped name, a file or a snapshot's stored parameters, and the parameters a
+run stores: the scene with every 'auto' resolved (resolved_parameters), from which
+scene_from_parameters gives the same scene back (what Simulation.resume and a collision's
+relaxed stars rely on).
+"""
+from sphsim.engine.physics import resolved_sections
+from sphsim.scene import config, registry, resolution
+from sphsim.scene.config import AUTO, UNSET, dotted_keys, flatten, foreign_sections, scene_from_dict
+
+
+def load_scene(name_or_path, overrides=None):
+    """The validated Scene of a shipped scene name (`collapse`, `sod`, ...) or a YAML file, with
+    `overrides` applied: a dict {dotted key: value} or a list of "KEY=VALUE" strings (values
+    parsed as YAML), checked exactly as `sphsim run --set` checks them. ConfigError otherwise."""
+    import json
+
+    if isinstance(overrides, dict):
+        overrides = [f"{key}={json.dumps(value, default=str)}" for key, value in overrides.items()]
+    path = config.find_file(str(name_or_path), "configs", "config file", "scenes")
+    return config.load_scene(path, list(overrides or ()))
+
+
+# Values a run stores resolved, and the key that keeps the rule they came from.
+_RULES = {"toy_gravity.lambda": "toy_gravity.lambda_rule", "kernel.h": "kernel.h_rule",
+          "kernel.neighbours": "kernel.neighbours_rule"}
+
+
+def scene_from_parameters(parameters):
+    """The Scene a snapshot's stored parameters (the resolved scene, sphsim.io.snapshot) describe."""
+    known, data = set(dotted_keys()), {}
+    for key, value in parameters.items():
+        if key in known:
+            *parents, leaf = key.split(".")
+            node = data
+            for part in parents:
+                node = node.setdefault(part, {})
+            node[leaf] = _as_given(parameters.get(_RULES.get(key)), value)
+    if parameters.get("kernel.neighbours_rule", UNSET) != UNSET:
+        data.get("variable_h", {}).pop("eta", None)   # the count set it; giving both is refused
+    return scene_from_dict(data)
+
+
+def _as_given(rule, value):
+    """What the scene gave for a key stored as `value`, resolved from `rule` ('auto', 'none', a
+    number as text, or another key's name; None where the key has no rule)."""
+    if rule in (AUTO, UNSET):
+        return rule
+    try:
+        return float(rule)
+    except (TypeError, ValueError):
+        return value
+
+
+def resolved_parameters(scene, derived=None):
+    """{dotted key: value} of the scene with derived values (lambda, h, ...) in place of 'auto':
+    what the scene derives (registry.parameters) and what its effects resolve."""
+    d = derived or registry.derive(scene)
+    params = flatten(scene, skip=foreign_sections(scene))
+    params.update(registry.parameters(scene, d))
+    params.update(resolved_sections(scene, d))
+    params.update(resolution.parameters(scene, d, params))   # the resolved kernel.neighbours
+    return params

@@ -1,0 +1,242 @@
+"""The scene schema: every config key declared once, with its default, how it is coerced and
+what it must satisfy (sphsim.scene.config reads YAML and --set into these frozen dataclasses).
+
+PyYAML reads `1e-3` as a string and `no` as False, so values are coerced by the declared type.
+"""
+import math
+from dataclasses import dataclass, field
+
+AUTO = "auto"
+UNSET = "none"   # kernel.neighbours not given: kernel.h decides
+
+
+# -- coercion: value -> declared type, or a message -------------------------------------------
+
+def _number(value):
+    if isinstance(value, bool):
+        raise TypeError
+    if isinstance(value, (int, float)):
+        return value
+    if isinstance(value, str):
+        return float(value.strip())
+    raise TypeError
+
+
+def as_float(value):
+    x = float(_number(value))
+    if not math.isfinite(x):
+        raise ValueError("must be a finite number")
+    return x
+
+
+def as_int(value):
+    x = _number(value)
+    if isinstance(x, float) and not x.is_integer():
+        raise ValueError(f"expected an integer, got {value!r}")
+    if abs(x) >= 2**62:   # stored as int64 in snapshots; nothing here counts that high
+        raise ValueError(f"must be below 2^62 in size, got {value!r}")
+    return int(x)
+
+
+def as_str(value):
+    if not isinstance(value, str):
+        raise TypeError
+    return value
+
+
+def as_float_or_auto(value):
+    return AUTO if value == AUTO else as_float(value)
+
+
+def as_neighbours(value):
+    return value if value in (AUTO, UNSET) else as_float(value)
+
+
+def as_names(value):
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+        raise TypeError
+    return tuple(value)
+
+
+_TYPE_NAMES = {as_float: "a number", as_int: "an integer", as_str: "a string",
+               as_float_or_auto: "a number or 'auto'",
+               as_neighbours: "a number, 'auto' or 'none'", as_names: "a list of names"}
+
+
+def positive(x):
+    return None if x == AUTO or x > 0 else "must be > 0"
+
+
+def non_negative(x):
+    return None if x >= 0 else "must be >= 0"
+
+
+def at_least_one(x):
+    return None if x >= 1 else "must be >= 1"
+
+
+def one_of(*choices):
+    return lambda x: None if x in choices else f"must be one of {', '.join(map(str, choices))}"
+
+
+def option(default, coerce, check=None, key=None):
+    """A config key: default, coercion, validity check, and its YAML name when not the field's."""
+    return field(default=default, metadata=dict(coerce=coerce, check=check, key=key))
+
+
+# -- the schema --------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ParticlesConfig:
+    n: int = option(100, as_int, at_least_one)
+    seed: int = option(0, as_int, non_negative)
+
+
+@dataclass(frozen=True)
+class StarConfig:
+    mass: float = option(2.0, as_float, positive)
+    radius: float = option(0.75, as_float, positive)
+
+
+@dataclass(frozen=True)
+class StarSpec:
+    """One star of a collision: particle count, mass, radius, seed, optional relaxed snapshot."""
+    n: int = option(100, as_int, at_least_one)
+    mass: float = option(1.0, as_float, positive)
+    radius: float = option(0.5, as_float, positive)
+    seed: int = option(0, as_int, non_negative)
+    relaxed: str = option("", as_str)
+
+
+@dataclass(frozen=True)
+class CollisionConfig:
+    separation: float = option(1.5, as_float, positive)
+    speed: float = option(0.5, as_float, non_negative)
+    impact_parameter: float = option(0.0, as_float)
+    relax_time: float = option(10.0, as_float, positive)
+    relax_nu: float = option(1.0, as_float, positive)
+
+
+@dataclass(frozen=True)
+class InitialConfig:
+    """Where a toy star starts: a relaxed snapshot, or the random cloud relaxed for relax_time."""
+    from_: str = option("", as_str, key="from")
+    relax_time: float = option(0.0, as_float, non_negative)
+    relax_nu: float = option(1.0, as_float, positive)
+
+
+@dataclass(frozen=True)
+class PerturbationConfig:
+    kind: str = option("none", as_str, one_of("none", "mode", "homologous"))
+    mode: int = option(1, as_int, lambda m: None if 0 <= m <= 50 else "must be between 0 and 50")
+    amplitude: float = option(0.0, as_float)
+
+
+@dataclass(frozen=True)
+class ShockTubeConfig:
+    """Sod (1978): left and right states meeting at x = 0 (physics.md section 5)."""
+    rho_left: float = option(1.0, as_float, positive)
+    p_left: float = option(1.0, as_float, positive)
+    rho_right: float = option(0.125, as_float, positive)
+    p_right: float = option(0.1, as_float, positive)
+    n_left: int = option(400, as_int, at_least_one)
+    half_width: float = option(1.0, as_float, positive)
+    h_factor: float = option(1.2, as_float, positive)
+
+
+@dataclass(frozen=True)
+class EosConfig:
+    kind: str = option("polytropic", as_str)
+    k: float = option(0.1, as_float, positive)
+    n: float = option(1.0, as_float, positive)
+    gamma: object = option(AUTO, as_float_or_auto, lambda g: None if g == AUTO or g > 1 else "must be > 1")
+
+
+@dataclass(frozen=True)
+class ViscosityConfig:
+    alpha: float = option(1.0, as_float, non_negative)
+    beta: float = option(2.0, as_float, non_negative)
+
+
+@dataclass(frozen=True)
+class EnergyConfig:
+    """What the energy effect evolves: u by du/dt, or e = v^2/2 + u by de/dt (u = e - v^2/2)."""
+    form: str = option("internal", as_str, one_of("internal", "total"))
+
+
+@dataclass(frozen=True)
+class ToyGravityConfig:
+    lam: object = option(AUTO, as_float_or_auto, positive, key="lambda")
+
+
+@dataclass(frozen=True)
+class DampingConfig:
+    nu: float = option(1.0, as_float, non_negative)
+
+
+@dataclass(frozen=True)
+class KernelConfig:
+    kind: str = option("truncated_gaussian", as_str)
+    h: object = option(AUTO, as_float_or_auto, positive)
+    h_factor: float = option(1.0, as_float, positive)   # scales the scene's auto rule (a sweep knob)
+    # Target mean neighbours inside the support (sphsim/scene/resolution.py); over h and h_factor.
+    neighbours: object = option(UNSET, as_neighbours, lambda x: None if x in (AUTO, UNSET) or x >= 2
+                                else "must be at least 2, 'auto' or 'none'")
+
+
+@dataclass(frozen=True)
+class VariableHConfig:
+    """h_i = eta (m_i/rho_i)^(1/d), solved with the density (read when effects names variable_h)."""
+    eta: object = option(AUTO, as_float_or_auto, positive)
+    tolerance: float = option(1e-6, as_float, lambda t: None if 0 < t < 0.1 else "must be in (0, 0.1)")
+    max_iterations: int = option(50, as_int, lambda n: None if 1 <= n <= 10000 else "must be 1 to 10000")
+    h_max: object = option(AUTO, as_float_or_auto, positive)
+    h_min: object = option(AUTO, as_float_or_auto, positive)
+
+
+@dataclass(frozen=True)
+class TimeConfig:
+    t_end: float = option(20.0, as_float, positive)
+    dt: object = option(0.04, as_float_or_auto, positive)
+    cfl: float = option(0.3, as_float, positive)
+    force_factor: float = option(0.25, as_float, positive)
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    dir: str = option("output/collapse", as_str)
+    every: float = option(1.0, as_float, positive)
+
+
+@dataclass(frozen=True)
+class ChecksConfig:
+    """Physical-validity checks during a run (sphsim.run.validity)."""
+    max_extent: float = option(1000.0, as_float, non_negative)     # 0: no bound
+    energy_drift: float = option(0.1, as_float, non_negative)      # 0: no warning
+
+
+@dataclass(frozen=True)
+class Scene:
+    scene: str = option("toy_star", as_str)
+    dim: int = option(2, as_int, one_of(1, 2, 3))
+    effects: tuple = option(("pressure", "toy_gravity", "damping"), as_names)
+    particles: ParticlesConfig = ParticlesConfig()
+    star: StarConfig = StarConfig()
+    eos: EosConfig = EosConfig()
+    toy_gravity: ToyGravityConfig = ToyGravityConfig()
+    damping: DampingConfig = DampingConfig()
+    viscosity: ViscosityConfig = ViscosityConfig()
+    energy: EnergyConfig = EnergyConfig()
+    kernel: KernelConfig = KernelConfig()
+    variable_h: VariableHConfig = VariableHConfig()
+    time: TimeConfig = TimeConfig()
+    output: OutputConfig = OutputConfig()
+    initial: InitialConfig = InitialConfig()
+    perturbation: PerturbationConfig = PerturbationConfig()
+    shock_tube: ShockTubeConfig = ShockTubeConfig()
+    star1: StarSpec = StarSpec(n=400, mass=4.0, radius=0.75, seed=1)
+    star2: StarSpec = StarSpec(n=100, mass=1.0, radius=0.5, seed=2)
+    collision: CollisionConfig = CollisionConfig()
+    checks: ChecksConfig = ChecksConfig()
