@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from sphsim.analysis.exact import adiabatic_index, profile_l1_error, sod_solution
+from sphsim.analysis.exact import adiabatic_index, mode_velocity, profile_l1_error, sod_solution
 
 SHOCK_TUBE_WINDOW = 0.5   # compared with the exact solution on |x| < 0.5, away from the free ends
 
@@ -82,3 +82,13 @@ def crossing_period(t, a, cubic=True):
             roots = [r.real for r in fit.roots() if abs(r.imag) < 1e-12 and t[i] <= r.real <= t[i + 1]]
         crossings.append(roots[0] if roots else linear)
     return 2.0 * float(np.mean(np.diff(crossings))) if len(crossings) >= 3 else math.nan
+
+
+def mode_measure(m, radius):
+    phi = lambda S: mode_velocity(S.x[0], m, radius)
+    return lambda S: float(np.sum(S.m * S.v[0] * phi(S)) / np.sum(S.m * phi(S) ** 2))
+
+
+def homologous_slope(S):
+    """A = sum m x.v / sum m |x|^2: the v = A x of a homologous (breathing) oscillation."""
+    return float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import click
 
-from sphsim.cli.common import InputError, Interrupted, RunFailed, _agg, _check_target, _read
+from sphsim.cli.common import InputError, Interrupted, RunFailed, _agg, _check_target, _read, write_movie
 from sphsim.cli.run_scene import _load, _run_scene  # noqa: F401 (_load: tests)
 
 
@@ -169,35 +169,7 @@ def movie(directory, output, fps, rendered):
     """Turn the snapshots in DIRECTORY into an MP4 (with ffmpeg) or an animated GIF."""
     if output is not None:
         _check_target(output)
-    click.echo(f"movie:       {_movie(Path(directory), output, fps, rendered)}")
-
-
-def _movie(directory, output=None, fps=12, rendered=False):
-    from sphsim.io.snapshot import SnapshotError
-    from sphsim.viz.movie import MovieError, make_movie
-    from sphsim.run.output import SNAPSHOT_GLOB, snapshot_files
-    from sphsim.viz.rendering import RenderError
-
-    if not Path(directory).is_dir():
-        raise InputError(f"{directory}: no such folder")
-    if not snapshot_files(directory):
-        raise InputError(f"{directory}: no {SNAPSHOT_GLOB} files to make a movie of")
-    _agg()
-    try:
-        if not rendered:
-            return make_movie(directory, output, fps)
-        with click.progressbar(length=2 * len(snapshot_files(directory)), label="rendering, encoding",
-                               file=sys.stderr) as bar:
-            def on_frame(done, total):
-                bar.length = total   # the movie keeps at most 100 frames of the files
-                bar.update(done - bar.pos)
-            return make_movie(directory, output, fps, render=True, on_frame=on_frame)
-    except (SnapshotError, MovieError, RenderError) as err:
-        raise InputError(str(err)) from None
-    except OSError as err:
-        from sphsim.run.faults import describe_os_error
-
-        raise RunFailed(describe_os_error(err, output or directory)) from None
+    click.echo(f"movie:       {write_movie(Path(directory), output, fps, rendered)}")
 
 
 def bundled_config(name):

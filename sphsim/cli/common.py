@@ -1,5 +1,8 @@
 """What every sphsim command shares: one-line errors with their exit status, the backend the
 CLI draws with, the check of an output path, and reading a snapshot named on the command line."""
+import sys
+from pathlib import Path
+
 import click
 
 
@@ -50,3 +53,32 @@ def _read(snapshot):
         return read_snapshot(snapshot)
     except SnapshotError as err:
         raise InputError(str(err)) from None
+
+
+def write_movie(directory, output=None, fps=12, rendered=False):
+    """The movie of the run in `directory` (`sphsim movie`, and `--movie` after a run): its path."""
+    from sphsim.io.snapshot import SnapshotError
+    from sphsim.viz.movie import MovieError, make_movie
+    from sphsim.run.output import SNAPSHOT_GLOB, snapshot_files
+    from sphsim.viz.rendering import RenderError
+
+    if not Path(directory).is_dir():
+        raise InputError(f"{directory}: no such folder")
+    if not snapshot_files(directory):
+        raise InputError(f"{directory}: no {SNAPSHOT_GLOB} files to make a movie of")
+    _agg()
+    try:
+        if not rendered:
+            return make_movie(directory, output, fps)
+        with click.progressbar(length=2 * len(snapshot_files(directory)), label="rendering, encoding",
+                               file=sys.stderr) as bar:
+            def on_frame(done, total):
+                bar.length = total   # the movie keeps at most 100 frames of the files
+                bar.update(done - bar.pos)
+            return make_movie(directory, output, fps, render=True, on_frame=on_frame)
+    except (SnapshotError, MovieError, RenderError) as err:
+        raise InputError(str(err)) from None
+    except OSError as err:
+        from sphsim.run.faults import describe_os_error
+
+        raise RunFailed(describe_os_error(err, output or directory)) from None

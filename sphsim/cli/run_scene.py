@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from sphsim.cli.common import InputError, Interrupted, RunFailed
+from sphsim.cli.common import InputError, Interrupted, RunFailed, write_movie
 from sphsim.scene.config import ConfigError
 
 
@@ -59,9 +59,7 @@ def _run_scene_guarded(signals, config, overrides, output, threads, overwrite, n
                               "(figure not drawn)")
         _report(sim, out, summary, no_plot, helper)
         if movie:
-            from sphsim.cli import _movie
-
-            click.echo(f"movie:       {_movie(out)}")
+            click.echo(f"movie:       {write_movie(out)}")
 
 
 def _run_checked(sim, out, stop):

@@ -16,7 +16,7 @@ import numpy as np
 
 from sphsim.analysis import exact as analytic
 from sphsim.run.diagnostics import DIAGNOSTICS, DIAGNOSTICS_FILE
-from sphsim.analysis.measures import centre_of_mass, crossing_period
+from sphsim.analysis.measures import centre_of_mass, crossing_period, homologous_slope, mode_measure
 
 # Collisions: toy gravity is a harmonic well that binds everything, so "ejected" has to be a
 # distance: EJECT_RADIUS exact merged-star radii (1.5 R clears the SPH surface), which ejected
@@ -78,8 +78,6 @@ def _mode(run):
 def mode_frequency(run):
     """omega from the zero crossings of the velocity projected on the mode (the projection of
     sphsim verify), snapshot by snapshot."""
-    from sphsim.verify.cases import mode_measure
-
     m, _, radius = _mode(run)
     return 2.0 * math.pi / crossing_period(*run.series(mode_measure(m, radius)))
 
@@ -91,8 +89,6 @@ def mode_frequency_error(run):
 
 def oscillation_period(run):
     """Period of A = sum m x.v / sum m |x|^2 (breathing, homologous) from the snapshots."""
-    from sphsim.verify.cases import homologous_slope
-
     return crossing_period(*run.series(homologous_slope))
 
 

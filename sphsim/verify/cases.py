@@ -11,17 +11,13 @@ from pathlib import Path
 import numpy as np
 
 from sphsim.analysis import exact as analytic
+from sphsim.verify.report import format_table, record, row, write_table  # noqa: F401 (re-exported)
 from sphsim.viz._figure import subplots
-from sphsim.analysis.measures import crossing_period
+from sphsim.analysis.measures import crossing_period, homologous_slope, mode_measure
 from sphsim.scene.registry import derive
 from sphsim.scene.config import scene_from_dict
 from sphsim.run.simulation import Simulation
-
-
-def row(case, quantity, sph, exact, wall):
-    error = abs(sph - exact) / abs(exact) if exact != 0 else abs(sph)
-    return dict(case=case, quantity=quantity, sph=float(sph), exact=float(exact), error=float(error),
-                wall_s=float(wall))
+from sphsim.verify.lecture import cases as lecture_cases
 
 
 def knob_effects(effects, knobs):
@@ -57,16 +53,6 @@ def time_series_figure(path, t, sph, exact, sph_label, exact_label, ylabel, titl
     fig.savefig(path, dpi=100)
 
 
-def record(sim, measure):
-    """Advance to t_end, returning times and measure(state) after every step (and at t = 0)."""
-    times, values = [sim.time], [measure(sim.state)]
-    while not sim.finished:
-        sim.advance()
-        times.append(sim.time)
-        values.append(measure(sim.state))
-    return np.array(times), np.array(values)
-
-
 def zero_crossing_period(t, a):
     """Period of an oscillation sampled every step, from its zero crossings (linear)."""
     return crossing_period(t, a, cubic=False)
@@ -95,11 +81,6 @@ def static_profile(dim, n, out, knobs=None):
     return [row(f"static star {dim}D, N = {n}", "L1 density error", error, 0.0, wall)]
 
 
-def mode_measure(m, radius):
-    phi = lambda S: analytic.mode_velocity(S.x[0], m, radius)
-    return lambda S: float(np.sum(S.m * S.v[0] * phi(S)) / np.sum(S.m * phi(S) ** 2))
-
-
 def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
     """1D star (gamma = 2), nu = 0, given v = amplitude P'_{m+1}(x/R): its frequency."""
     started = time.perf_counter()
@@ -118,11 +99,6 @@ def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
                        "SPH: velocity projected on the mode", f"exact frequency omega = {omega:.4f}",
                        "mode amplitude", f"1D mode m = {m}, N = {n}: omega SPH {measured:.4f} vs exact {omega:.4f}")
     return [row(f"1D linear mode m = {m}, N = {n}", "omega", measured, omega, wall)]
-
-
-def homologous_slope(S):
-    """A = sum m x.v / sum m |x|^2: the v = A x of a homologous (breathing) oscillation."""
-    return float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))
 
 
 def homologous(dim, n, out, a0, periods, case, knobs=None):
@@ -180,8 +156,6 @@ def cases(quick, knobs=None):
     """(name, callable(out) -> rows) for every verification case at quick or full size, with the
     accuracy knobs (kernel, h_factor, cfl, variable_h) where given; the lecture's cases
     (sphsim.verify.lecture) take no knobs."""
-    from sphsim.verify.lecture import cases as lecture_cases
-
     n1, n2, n3 = (100, 400, 500) if quick else (400, 1600, 4000)
     nm, n_sod = (100, 200) if quick else (400, 800)
     return [
@@ -205,23 +179,3 @@ def run_all(out, quick=True, only=None, knobs=None):
             continue
         rows += case(out)
     return rows
-
-
-def format_table(rows):
-    head = f"{'case':<34} {'quantity':<24} {'SPH':>11} {'exact':>11} {'error':>9} {'wall s':>7}"
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r['case']:<34} {r['quantity']:<24} {r['sph']:>11.5g} {r['exact']:>11.5g} "
-                     f"{r['error']:>9.2e} {r['wall_s']:>7.2f}")
-    return "\n".join(lines)
-
-
-def write_table(rows, path):
-    """The rows as CSV at `path`; returns the path."""
-    import csv
-
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    return path

@@ -5,7 +5,7 @@
 - `collision_1977`: an off-axis collision with the 1977 and the 1982 equations of motion, and
   the drift of total momentum and angular momentum.
 - `energy_forms`: the energy error of the u-form and the e-form over the Sod tube at two steps.
-Each returns rows in sphsim.verify.cases's format and saves its figures.
+Each returns rows in sphsim.verify.report's format and saves its figures.
 """
 import math
 import time
@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from sphsim.verify import approximation as ap
+from sphsim.verify.report import record, row
 from sphsim.viz._figure import subplots
 
 KERNELS = (("cubic_spline", 1.2), ("gaussian", 1.1))   # (kernel, h / dx); the Gaussian's 5h cut at 5.5 dx
@@ -76,7 +77,6 @@ def disorder_errors(kernel, h_factor, nside):
 
 def approximation(quick, out):
     """Rows and figures of the approximation case."""
-    from sphsim.verify.cases import row
 
     started = time.perf_counter()
     sides, n_dis = ((16, 32, 64), 32) if quick else ((16, 32, 64, 128), 64)
@@ -146,7 +146,6 @@ def _conserved(sim):
         d = diagnostics(S, sim.forces)
         return d["momentum_x"], d["momentum_y"], d["angular_momentum_z"]
 
-    from sphsim.verify.cases import record
 
     t, values = record(sim, measure)
     scale = float(np.sum(sim.state.m * np.abs(sim.state.v).sum(axis=0)))
@@ -159,7 +158,6 @@ def collision_1977(quick, out):
     the 1982 and the 1977 equations of motion: momentum and angular momentum drift."""
     from sphsim.scene.config import load_scene
     from sphsim.run.simulation import Simulation
-    from sphsim.verify.cases import row
 
     sizes = ["star1.n=100", "star2.n=25", "collision.relax_time=3"] if quick else \
         ["star1.n=400", "star2.n=100", "collision.relax_time=10"]
@@ -202,7 +200,6 @@ def energy_forms(quick, out):
     from sphsim.scene.config import load_scene
     from sphsim.analysis.measures import shock_tube_errors
     from sphsim.run.simulation import Simulation, diagnostics
-    from sphsim.verify.cases import record, row
 
     n_left = 200 if quick else 400
     config = Path(__file__).parents[1] / "configs" / "sod.yaml"

@@ -3,7 +3,6 @@
 Particles are coloured by density on one fixed colour scale, the axes are fixed over the whole
 run (so motion is motion, not rescaling), and each frame carries its time.
 """
-import os
 import shutil
 from pathlib import Path
 
@@ -11,6 +10,7 @@ import numpy as np
 from matplotlib import animation
 
 from sphsim.viz._figure import subplots
+from sphsim.viz.encode import encode
 from sphsim.errors import SphsimError
 from sphsim.io.snapshot import read_snapshot
 from sphsim.run.output import MOVIE_FILES, snapshot_files  # noqa: F401 (snapshot_files re-exported)
@@ -84,21 +84,3 @@ def make_movie(directory, output=None, fps=12, max_frames=100, render=False, on_
         stamp.set_text(f"t = {snaps[k].time:8.3f}")
 
     return encode(fig, path, writer_cls, fps, draw, len(snaps))
-
-
-def encode(fig, path, writer_cls, fps, draw, count, on_frame=None):
-    """Write `count` frames of `fig` to `path` atomically (temporary name, then rename);
-    draw(k) sets frame k up before it is grabbed, on_frame(k + 1) follows each. Returns path."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
-    try:
-        with writer_cls(fps=fps).saving(fig, str(tmp), dpi=90) as writer:
-            for k in range(count):
-                draw(k)
-                writer.grab_frame()
-                if on_frame is not None:
-                    on_frame(k + 1)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path

@@ -10,7 +10,7 @@ import numpy as np
 
 from sphsim.viz._figure import subplots
 from sphsim.io.snapshot import kernel_support, read_snapshot
-from sphsim.viz.movie import encode
+from sphsim.viz.encode import encode
 from sphsim.viz.rendering import default_extent, render
 
 PIXELS = 360   # frames are 5.5 in at 90 dpi: about one pixel of the render per screen pixel
