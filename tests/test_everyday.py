@@ -9,7 +9,8 @@ import numba
 import pytest
 from click.testing import CliRunner
 
-from sphsim.cli import _load, main
+from sphsim.cli import main
+from sphsim.cli.run_scene import _load
 from sphsim.run.threads import SERIAL_BELOW, default_threads
 
 from conftest import CONFIGS

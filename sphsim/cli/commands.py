@@ -12,7 +12,7 @@ from pathlib import Path
 import click
 
 from sphsim.cli.common import InputError, Interrupted, RunFailed, _agg, _check_target, _read, write_movie
-from sphsim.cli.run_scene import _load, _run_scene  # noqa: F401 (_load: tests)
+from sphsim.cli.run_scene import _run_scene
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
