@@ -23,10 +23,10 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from sphsim.viz._figure import subplots
 from sphsim.sweep import execute, load_sweep, points, run_sweep
 from sphsim.sweep import plot as sweep_plot
 from sphsim.sweep.runner import connect
+from sphsim.viz._figure import subplots
 from machine_load import check_load
 
 CASES = {   # name: (shipped sweep, error quantity, particle-count key, title)

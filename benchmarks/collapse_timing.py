@@ -21,8 +21,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from sphsim.scene.config import load_scene
 from sphsim.run.simulation import Simulation
+from sphsim.scene.config import load_scene
 from machine_load import check_load
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numba
 
-from sphsim.scene.config import load_scene
 from sphsim.run.simulation import Simulation
+from sphsim.scene.config import load_scene
 from machine_load import check_load
 
 CONFIG = Path(__file__).resolve().parents[1] / "configs" / "collapse.yaml"

@@ -2,8 +2,9 @@
 
     python benchmarks/scene_timing.py --against COMMIT [--repeats 3] [--scenes collapse,sod] [--cold 2]
 
-Each scene runs as a user runs it (`python -m sphsim.cli run SCENE`, the figure included), from a
-folder of its own, so the two codes never share numba's cache or the generated drivers. Cached:
+Each scene runs as a user runs it (`python -m sphsim.cli run SCENE`, the figure included), each code
+from a copy of its own (this tree's sphsim/ is copied first, so editing it meanwhile changes
+nothing), so the two never share numba's cache or the generated drivers. Cached:
 after one untimed run of each code; cold (--cold N): N runs each with empty caches. The two codes
 alternate run by run, so a change in the machine's load falls on both. Prints one JSON line per
 scene and a table: best and median wall seconds, and this tree's best over the other's.
@@ -12,6 +13,7 @@ import argparse
 import io
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -79,7 +81,9 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
-        trees = {"this": ROOT, "other": unpack(args.against, work / "other")}
+        this = work / "this"
+        shutil.copytree(ROOT / "sphsim", this / "sphsim", ignore=shutil.ignore_patterns("__pycache__"))
+        trees = {"this": this, "other": unpack(args.against, work / "other")}
         for scene in args.scenes.split(","):
             times = compare(trees, scene, args.repeats, args.cold, work)
             row = dict(scene=scene, against=args.against, **{k: summary(v) for k, v in times.items()},

@@ -23,9 +23,9 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from sphsim.scene.config import scene_from_dict
 from sphsim.engine.forces import Forces
 from sphsim.engine.particles import new_particles
+from sphsim.scene.config import scene_from_dict
 from sphsim.scene.toy_star import derive
 from machine_load import check_load
 

@@ -23,9 +23,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from sphsim.engine import kernels
-from sphsim.scene.config import scene_from_dict
 from sphsim.engine.particles import new_particles
 from sphsim.run.simulation import Simulation
+from sphsim.scene.config import scene_from_dict
 
 
 def neighbour_count(S, dim, support):

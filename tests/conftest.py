@@ -11,8 +11,8 @@ CONFIGS = Path(__file__).resolve().parent.parent / "configs"
 @pytest.fixture(scope="session")
 def short_run(tmp_path_factory):
     """One short collapse run through the library (N = 200, t = 0..2), shared by read-only tests."""
-    from sphsim.scene.config import load_scene
     from sphsim.run.simulation import Simulation
+    from sphsim.scene.config import load_scene
 
     out = tmp_path_factory.mktemp("run")
     scene = load_scene(CONFIGS / "collapse.yaml",

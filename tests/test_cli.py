@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from sphsim.io import snapshot as io
 from sphsim.cli import main
+from sphsim.io import snapshot as io
 from sphsim.run.simulation import DIAGNOSTICS
 
 from conftest import CONFIGS

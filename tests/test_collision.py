@@ -5,10 +5,10 @@ import pytest
 from click.testing import CliRunner
 
 from sphsim.cli import main
-from sphsim.scene.config import load_scene
-from sphsim.viz.plotting import profile_error
 from sphsim.io.snapshot import read_snapshot
 from sphsim.run.simulation import Simulation, diagnostics
+from sphsim.scene.config import load_scene
+from sphsim.viz.plotting import profile_error
 
 from conftest import CONFIGS
 

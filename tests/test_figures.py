@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from sphsim.io import snapshot as io
 from sphsim.cli import main
 from sphsim.engine.particles import new_particles
+from sphsim.io import snapshot as io
 
 
 def invoke(*args):

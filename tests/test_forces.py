@@ -4,8 +4,8 @@ import pytest
 
 from sphsim.engine import kernels
 from sphsim.engine.particles import new_particles
-from sphsim.scene.toy_star import derive
 from sphsim.run.simulation import Forces
+from sphsim.scene.toy_star import derive
 
 from helpers import scene, unpermute
 import naive

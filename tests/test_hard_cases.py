@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 
 from sphsim.engine import kernels
-from sphsim.scene.config import load_scene, scene_from_dict
 from sphsim.engine.particles import new_particles
 from sphsim.run.simulation import Simulation, diagnostics
+from sphsim.scene.config import load_scene, scene_from_dict
 
 from conftest import CONFIGS
 

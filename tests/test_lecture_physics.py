@@ -3,10 +3,10 @@ references and the conservation laws the lecture states for each."""
 import numpy as np
 import pytest
 
-from sphsim.verify import cases as verify
+from sphsim.run.simulation import Forces, Simulation, diagnostics
 from sphsim.scene.config import ConfigError, load_scene
 from sphsim.scene.toy_star import derive
-from sphsim.run.simulation import Forces, Simulation, diagnostics
+from sphsim.verify import cases as verify
 
 from conftest import CONFIGS
 from helpers import scene, unpermute

@@ -340,8 +340,8 @@ def test_disk_full_mid_run_is_one_line_and_leaves_only_whole_files(small_disk):
 
 
 def test_a_restart_file_that_cannot_be_written_on_a_signal_says_so(small_disk):
-    from sphsim.scene.config import load_scene
     from sphsim.run.simulation import RunInterrupted, Simulation
+    from sphsim.scene.config import load_scene
 
     out = small_disk / "run"
     scene = load_scene(COLLAPSE, ["particles.n=400", "time.t_end=4", "output.every=4", ("output.dir", str(out))])
@@ -376,11 +376,11 @@ def test_output_paths_that_cannot_be_written_are_one_line_exit_2(tiny_run, comma
 # -- 6. snapshots in the order of their number ------------------------------------------------------
 
 def test_more_than_ten_thousand_snapshots_stay_in_order(tiny_run, tmp_path):
-    from sphsim.sweep import quantities
     from sphsim.io.snapshot import snapshot_path, write_snapshot
-    from sphsim.viz.movie import snapshot_files
-    from sphsim.run.simulation import state_from_snapshot
     from sphsim.io.snapshot import read_snapshot
+    from sphsim.run.simulation import state_from_snapshot
+    from sphsim.sweep import quantities
+    from sphsim.viz.movie import snapshot_files
 
     snap = read_snapshot(tiny_run / "snapshot_0000.h5")
     state = state_from_snapshot(snap)

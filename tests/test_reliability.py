@@ -7,8 +7,8 @@ import pytest
 from click.testing import CliRunner
 
 from sphsim.cli import main
-from sphsim.scene.config import load_scene
 from sphsim.run.simulation import Simulation, SimulationError
+from sphsim.scene.config import load_scene
 
 from conftest import CONFIGS
 from helpers import cli, wait_for

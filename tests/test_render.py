@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from sphsim.io import snapshot as io
 from sphsim.analysis.exact import profile_l1_error, toy_star_density
 from sphsim.engine.kernels import KERNELS, kernel_module
 from sphsim.engine.particles import new_particles
+from sphsim.io import snapshot as io
 from sphsim.viz.rendering import RenderError, kernel_table, render
 
 import naive

@@ -14,8 +14,8 @@ from helpers import scene
 
 PROBE = """
 import json, sys
-from sphsim.scene.config import scene_from_dict
 from sphsim.run.simulation import Simulation
+from sphsim.scene.config import scene_from_dict
 sim = Simulation(scene_from_dict({"effects": %s, "particles": {"n": 50}}))
 sim.advance()
 loops = [sim.forces.module.density.pick(), sim.forces.module.accelerations.pick()]   # sphsim.engine.jit.Twins

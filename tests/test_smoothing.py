@@ -7,9 +7,9 @@ import pytest
 
 from sphsim.engine.particles import new_particles
 from sphsim.engine.scheme import generate_source
-from sphsim.scene.toy_star import derive
-from sphsim.run.simulation import Forces
 from sphsim.engine.smoothing.adaptive import AT_H_MIN, AT_LIMIT, CONVERGED, newton_update
+from sphsim.run.simulation import Forces
+from sphsim.scene.toy_star import derive
 
 from helpers import scene, unpermute
 import naive

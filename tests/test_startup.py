@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from sphsim.viz import figure_helper
 from sphsim.cli import main
-from sphsim.io.snapshot import read_snapshot, write_snapshot
 from sphsim.engine.particles import new_particles
+from sphsim.io.snapshot import read_snapshot, write_snapshot
+from sphsim.viz import figure_helper
 from sphsim.viz.plotting import RENDER_ABOVE, draw_snapshot
 
 from conftest import CONFIGS

@@ -13,8 +13,8 @@ import pytest
 import yaml
 from click.testing import CliRunner
 
-from sphsim.sweep import quantities
 from sphsim.cli import main
+from sphsim.sweep import quantities
 from sphsim.sweep import load_sweep, parse_sweep, points, run_sweep
 from sphsim.sweep.table import ResultsTable
 

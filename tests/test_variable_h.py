@@ -4,8 +4,8 @@ import pytest
 
 from sphsim.engine.particles import new_particles
 from sphsim.engine.scheme import generate_source
-from sphsim.scene.toy_star import derive
 from sphsim.run.simulation import Forces, Simulation, diagnostics, resolved_parameters
+from sphsim.scene.toy_star import derive
 
 from helpers import scene, unpermute
 import naive

@@ -3,10 +3,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
-from sphsim.verify import cases as verify
 from sphsim.cli import main
-from sphsim.scene.config import scene_from_dict
 from sphsim.run.simulation import Simulation
+from sphsim.scene.config import scene_from_dict
+from sphsim.verify import cases as verify
 
 
 def only(rows, quantity):

@@ -219,8 +219,8 @@ def plot(snapshot, output, quantity, scatter):
 
 
 def _plot_diagnostics(directory, output):
-    from sphsim.viz._figure import save
     from sphsim.errors import SphsimError
+    from sphsim.viz._figure import save
     from sphsim.viz.figures import diagnostics_figure
 
     if not (directory / "diagnostics.csv").is_file():

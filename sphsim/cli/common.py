@@ -58,8 +58,8 @@ def _read(snapshot):
 def write_movie(directory, output=None, fps=12, rendered=False):
     """The movie of the run in `directory` (`sphsim movie`, and `--movie` after a run): its path."""
     from sphsim.io.snapshot import SnapshotError
-    from sphsim.viz.movie import MovieError, make_movie
     from sphsim.run.output import SNAPSHOT_GLOB, snapshot_files
+    from sphsim.viz.movie import MovieError, make_movie
     from sphsim.viz.rendering import RenderError
 
     if not Path(directory).is_dir():

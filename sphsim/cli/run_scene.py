@@ -122,8 +122,8 @@ def _load(config, overrides, output, threads):
     if threads is not None and threads > numba.config.NUMBA_NUM_THREADS:
         raise InputError(f"--threads: at most {numba.config.NUMBA_NUM_THREADS} on this machine")
     if threads is None:   # the thread policy (sphsim/run/threads.py): one thread for small scenes
-        from sphsim.scene.registry import scene_module
         from sphsim.run.threads import default_threads
+        from sphsim.scene.registry import scene_module
 
         n = scene_module(scene.scene).particle_count(scene)
         threads = default_threads(n, numba.config.NUMBA_NUM_THREADS)

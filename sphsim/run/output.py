@@ -8,9 +8,9 @@ import math
 import os
 from pathlib import Path
 
+from sphsim.errors import SphsimError
 from sphsim.io import snapshot as io
 from sphsim.run.diagnostics import DIAGNOSTICS, DIAGNOSTICS_FILE
-from sphsim.errors import SphsimError
 from sphsim.io.names import (FINAL_FIGURE, MOVIE_FILES, RELAXED_FILES, RESTART_FILE,  # noqa: F401 (re-exported)
                               SNAPSHOT_GLOB)
 

@@ -16,17 +16,17 @@ from sphsim.run import output
 from sphsim.scene import resolution
 from sphsim.scene.config import AUTO, flatten, foreign_sections
 from sphsim.run.diagnostics import DIAGNOSTICS, diagnostics  # noqa: F401 (re-exported)
-from sphsim.errors import SphsimError
 from sphsim.engine.forces import Forces
 from sphsim.engine.integrators import courant_dt, force_dt, leapfrog_step
 from sphsim.engine.neighbours.cell_list import CellListError
+from sphsim.errors import SphsimError
 from sphsim.run.output import RESTART_FILE, OutputSchedule, RunWriter  # noqa: F401 (re-exported)
 from sphsim.engine.particles import Particles
 from sphsim.engine.physics import effect_module, eos_module
 from sphsim.scene.load import resolved_parameters, scene_from_parameters  # noqa: F401 (re-exported)
-from sphsim.scene.registry import scene_module
-from sphsim.run.warm_up import warm_up
 from sphsim.run.validity import EnergyDrift, InvalidState, check_valid, extent_limit
+from sphsim.run.warm_up import warm_up
+from sphsim.scene.registry import scene_module
 
 # Warn past 5x the Courant step: measured on damped collapses, 4.4x still converged, 9x did not.
 COURANT_WARN_FACTOR = 5.0

@@ -17,9 +17,9 @@ import math
 import numpy as np
 
 from sphsim.analysis.exact import checked_lambda, toy_star_radius
+from sphsim.analysis.measures import centre_of_mass
 from sphsim.errors import ConfigError
 from sphsim.scene.schema import AUTO
-from sphsim.analysis.measures import centre_of_mass
 from sphsim.io.names import RELAXED_FILES  # noqa: F401 (re-exported: the name scripts know)
 from sphsim.engine.particles import new_particles
 from sphsim.scene import toy_star

@@ -8,8 +8,8 @@ up to t = 0.2. Fixed h = h_factor x the right (coarser) spacing: both sides have
 import numpy as np
 
 from sphsim.analysis.exact import adiabatic_index
-from sphsim.errors import ConfigError
 from sphsim.engine.particles import new_particles
+from sphsim.errors import ConfigError
 from sphsim.scene.resolution import with_smoothing
 from sphsim.scene.toy_star import Derived, fixed_h_or
 

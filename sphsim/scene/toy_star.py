@@ -9,10 +9,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sphsim.analysis.exact import checked_lambda, toy_star_radius
+from sphsim.engine.particles import new_particles
 from sphsim.errors import ConfigError
 from sphsim.scene.resolution import UNIT_BALL_VOLUME, fixed_h, with_smoothing
 from sphsim.scene.schema import AUTO
-from sphsim.engine.particles import new_particles
 
 # The lecture's rule h = 0.04/sqrt(N/1000) (2D, R = 0.75) gives N (2h/R)^2 = 1000 (0.08/0.75)^2
 # expected neighbours within 2h in a uniform disc. h = (R/2)(K/N)^(1/d) keeps that count K in any
@@ -110,8 +110,8 @@ def _relaxed(scene, derived, relax):
 def relaxation_scene(scene, derived, n, seed, mass, radius, h, nu, t_end, lam=None, cfl=None):
     """The damped single-star scene (dt: auto) that relaxes a star of n particles of `scene`'s
     gas, kernel and smoothing, under `lam` (None: the lambda that holds it at its radius)."""
-    from sphsim.scene.config import scene_from_dict
     from sphsim.engine.physics import smoothing_sections
+    from sphsim.scene.config import scene_from_dict
 
     smoothing_effects, smoothing = smoothing_sections(scene, derived)
     time = {"t_end": t_end, "dt": "auto", **({} if cfl is None else {"cfl": cfl})}

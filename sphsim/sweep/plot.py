@@ -11,9 +11,9 @@ from pathlib import Path
 
 import yaml
 
-from sphsim.viz._figure import subplots
 from sphsim.sweep.spec import SweepError
 from sphsim.sweep.table import read_results
+from sphsim.viz._figure import subplots
 
 MAX_PANELS = 6
 MAX_GROUPS = 8

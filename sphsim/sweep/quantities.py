@@ -15,8 +15,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from sphsim.analysis import exact as analytic
-from sphsim.run.diagnostics import DIAGNOSTICS, DIAGNOSTICS_FILE
 from sphsim.analysis.measures import centre_of_mass, crossing_period, homologous_slope, mode_measure
+from sphsim.run.diagnostics import DIAGNOSTICS, DIAGNOSTICS_FILE
 
 # Collisions: toy gravity is a harmonic well that binds everything, so "ejected" has to be a
 # distance: EJECT_RADIUS exact merged-star radii (1.5 R clears the SPH surface), which ejected

@@ -37,9 +37,9 @@ def execute(scene_data, overrides, folder, record, threads=1):
     that fails (bad combination, blow-up) comes back as status 'failed' with its error."""
     import numba
 
-    from sphsim.sweep import quantities
-    from sphsim.scene.config import scene_with_overrides
     from sphsim.run.simulation import Simulation, check_memory
+    from sphsim.scene.config import scene_with_overrides
+    from sphsim.sweep import quantities
 
     from sphsim.run.lock import FolderLock
 

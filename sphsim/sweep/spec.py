@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sphsim.sweep import quantities
 from sphsim.scene.bounds import short
 from sphsim.scene.config import ConfigError, find_file, flatten, read_yaml, scene_with_overrides, suggest
+from sphsim.sweep import quantities
 
 TOP_KEYS = ("scene", "set", "vary", "combine", "repeats", "seed_key", "record", "plot")
 RANGE_KEYS = ("start", "stop", "num", "log")

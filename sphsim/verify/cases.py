@@ -12,12 +12,12 @@ import numpy as np
 
 from sphsim.analysis import exact as analytic
 from sphsim.verify.report import format_table, record, row, write_table  # noqa: F401 (re-exported)
-from sphsim.viz._figure import subplots
 from sphsim.analysis.measures import crossing_period, homologous_slope, mode_measure
-from sphsim.scene.registry import derive
-from sphsim.scene.config import scene_from_dict
 from sphsim.run.simulation import Simulation
+from sphsim.scene.config import scene_from_dict
+from sphsim.scene.registry import derive
 from sphsim.verify.lecture import cases as lecture_cases
+from sphsim.viz._figure import subplots
 
 
 def knob_effects(effects, knobs):
@@ -128,9 +128,9 @@ def homologous(dim, n, out, a0, periods, case, knobs=None):
 
 def shock_tube(n_left, out, knobs=None):
     """Sod at t = 0.2: relative L1 errors of density, velocity, pressure, internal energy."""
-    from sphsim.scene.config import load_scene
-    from sphsim.io.snapshot import read_snapshot
     from sphsim.analysis.measures import shock_tube_errors
+    from sphsim.io.snapshot import read_snapshot
+    from sphsim.scene.config import load_scene
     from sphsim.viz.plotting import draw_snapshot
 
     started = time.perf_counter()

@@ -156,8 +156,8 @@ def _conserved(sim):
 def collision_1977(quick, out):
     """Off-axis collision (speed 2, impact parameter 0.4, nu = 0, viscosity, mutual gravity) with
     the 1982 and the 1977 equations of motion: momentum and angular momentum drift."""
-    from sphsim.scene.config import load_scene
     from sphsim.run.simulation import Simulation
+    from sphsim.scene.config import load_scene
 
     sizes = ["star1.n=100", "star2.n=25", "collision.relax_time=3"] if quick else \
         ["star1.n=400", "star2.n=100", "collision.relax_time=10"]
@@ -197,9 +197,9 @@ def _drift_figure(curves, path):
 def energy_forms(quick, out):
     """Sod tube, fixed dt and dt/2, u-form against e-form: total energy error over time, and
     the L1 errors at t = 0.2."""
-    from sphsim.scene.config import load_scene
     from sphsim.analysis.measures import shock_tube_errors
     from sphsim.run.simulation import Simulation, diagnostics
+    from sphsim.scene.config import load_scene
 
     n_left = 200 if quick else 400
     config = Path(__file__).parents[1] / "configs" / "sod.yaml"

@@ -95,8 +95,8 @@ def serve():
 
     matplotlib.use("Agg")
     import matplotlib.backends.backend_agg  # noqa: F401 (what savefig loads: here, while the run steps)
-    from sphsim.viz import _figure
     from sphsim.io.snapshot import read_snapshot
+    from sphsim.viz import _figure
     from sphsim.viz.plotting import draw_snapshot
 
     _figure.subplots()   # defines the Figure class: matplotlib.figure and its axes load now

@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from sphsim.analysis.exact import toy_star_density
-from sphsim.viz._figure import subplots
-from sphsim.run.diagnostics import read_diagnostics
 from sphsim.analysis.measures import exact_star
+from sphsim.run.diagnostics import read_diagnostics
+from sphsim.viz._figure import subplots
 from sphsim.viz.rendering import render
 
 PIXELS = 400

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 from matplotlib import animation
 
-from sphsim.viz._figure import subplots
-from sphsim.viz.encode import encode
 from sphsim.errors import SphsimError
 from sphsim.io.snapshot import read_snapshot
+from sphsim.viz._figure import subplots
+from sphsim.viz.encode import encode
 from sphsim.run.output import MOVIE_FILES, snapshot_files  # noqa: F401 (snapshot_files re-exported)
 
 

@@ -7,9 +7,9 @@ The numbers the figures show (errors against exact solutions) are in sphsim.anal
 """
 import numpy as np
 
+from sphsim.analysis.exact import sod_solution, toy_star_density
 from sphsim.viz import _figure
 from sphsim.viz._figure import save, subplots
-from sphsim.analysis.exact import sod_solution, toy_star_density
 from sphsim.analysis.measures import (SHOCK_TUBE_WINDOW, exact_star, profile_error,  # noqa: F401 (re-exported)
                              shock_tube_errors, sod_state, summary_line)
 

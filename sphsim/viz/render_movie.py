@@ -8,8 +8,8 @@ frames: a brighter frame is denser gas, not a rescaled picture. Then the frames 
 """
 import numpy as np
 
-from sphsim.viz._figure import subplots
 from sphsim.io.snapshot import kernel_support, read_snapshot
+from sphsim.viz._figure import subplots
 from sphsim.viz.encode import encode
 from sphsim.viz.rendering import default_extent, render
 

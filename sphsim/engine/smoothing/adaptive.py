@@ -35,9 +35,9 @@ import numpy as np
 from sphsim.engine.jit import jit, jit_term
 from sphsim.engine.neighbours.lists import neighbour_lists
 from sphsim.engine.neighbours.tree import build_tree, candidate_ranges, node_limits
+from sphsim.engine.physics import variable_h
 from sphsim.engine.scheme import BLOCK, ListTraversal
 from sphsim.engine.smoothing import Reorder
-from sphsim.engine.physics import variable_h
 
 # Lists serve 1.05x each particle's predicted h: room for h to settle within an evaluation; a
 # particle that needs more gets its limit grown 1.25x, the lists cut again, and is solved again.
