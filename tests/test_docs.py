@@ -186,6 +186,7 @@ def test_the_layers_picture_is_drawn_from_the_contract():
 # --- commands: every one accepted by the CLI ---------------------------------------------------
 
 def run(argv, cwd=ROOT, timeout=120):
+    assert SPHSIM.is_file(), f"no sphsim console script at {SPHSIM}: pip install . into this environment"
     env = dict(os.environ, COLUMNS="80", MPLBACKEND="Agg")
     return subprocess.run(argv, cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                           text=True, timeout=timeout)

@@ -96,7 +96,7 @@ def mode_velocity(x, m, radius):
 # -- the homologous nonlinear solution ----------------------------------------------------------
 
 def homologous_rhs(t, y, lam, k, gamma, dim, nu=0.0):
-    """d(H, C, A)/dt for v = A x, rho^(gamma-1) = H - C |x|^2."""
+    """d(H, C, A)/dt for v = A x, ``rho^(gamma-1) = H - C |x|^2``."""
     H, C, A = y
     F = 2.0 * k * gamma / (gamma - 1.0)
     return [-(gamma - 1.0) * dim * A * H, -(2.0 + (gamma - 1.0) * dim) * A * C, F * C - lam - A * A - nu * A]

@@ -35,8 +35,8 @@ def profile_error(snapshot):
 
 
 def shock_tube_errors(snapshot):
-    """Relative L1 errors sum|q - q_exact| / sum|q_exact| of density, velocity, pressure and
-    internal energy on |x| < 0.5 against the exact Riemann solution."""
+    """Relative L1 errors ``sum|q - q_exact| / sum|q_exact|`` of density, velocity, pressure and
+    internal energy on ``|x| < 0.5`` against the exact Riemann solution."""
     x, d = snapshot.data["x"][0], snapshot.data
     inside = np.abs(x) < SHOCK_TUBE_WINDOW
     exact = sod_solution(x[inside], snapshot.time, **sod_state(snapshot.parameters))
@@ -90,5 +90,5 @@ def mode_measure(m, radius):
 
 
 def homologous_slope(S):
-    """A = sum m x.v / sum m |x|^2: the v = A x of a homologous (breathing) oscillation."""
+    """``A = sum m x.v / sum m |x|^2``: the v = A x of a homologous (breathing) oscillation."""
     return float(np.sum(S.m * (S.x * S.v).sum(axis=0)) / np.sum(S.m * (S.x**2).sum(axis=0)))

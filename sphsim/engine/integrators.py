@@ -55,7 +55,7 @@ def courant_dt(S, cfl):
 
 
 def force_dt(S, factor):
-    """factor min_i sqrt(h_i / |a_i|): the force criterion (inf without forces)."""
+    """``factor min_i sqrt(h_i / |a_i|)``: the force criterion (inf without forces)."""
     a = np.sqrt(np.sum(S.a * S.a, axis=0))
     pushed = a > 0.0
     if not pushed.any():

@@ -5,6 +5,7 @@ fastmath leaves out ``nnan`` and ``ninf`` so that NaN/Inf checks after a step st
 instead of a per-division branch in the hot loops.
 
 Two decorators:
+
 - ``jit``: loop drivers and other entry points, ``cache=True``: compiled once per machine,
   loaded in milliseconds afterwards. ``jit(parallel=True)`` gives a `Twins`: the parallel
   function and a serial one from the same source, the serial one run whenever numba has one

@@ -105,7 +105,7 @@ def _indent(text, n):
 
 class Traversal:
     """The one pair traversal every generated loop uses: particle i's candidates are the ranges
-    of its group (sphsim.engine.neighbours.Ranges), with dx_k = x_i - x_j and r2 = |dx|^2 set for the body.
+    of its group (sphsim.engine.neighbours.Ranges), with dx_k = x_i - x_j and ``r2 = |dx|^2`` set for the body.
     ARGS: the names the generated drivers take the neighbour structure by."""
     ARGS = "group_of, first, ranges"
     LOOP = ("for r in range(first[group_of[i]], first[group_of[i] + 1]):\n"

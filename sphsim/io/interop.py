@@ -5,6 +5,7 @@
 yt's GADGET HDF5 frontend reads no units or domain from a file's header: without arguments it
 assumes GADGET's cosmological units (kpc, 1e10 Msun/h) and the domain [0, BoxSize]^3, which
 leaves out a star centred on the origin. yt_load passes what the frontend honours instead:
+
 - unit_base of 1 cm, 1 g, 1 cm/s, so every number yt shows is the scene's code units (the
   unit labels read cgs; `ds.length_unit` is 1 cm);
 - bounding_box: the particles' bounding cube padded by the largest support radius, so every
@@ -13,6 +14,7 @@ leaves out a star centred on the origin. yt_load passes what the frontend honour
   radius (see io.py), which is what yt's kernels take. yt has the cubic spline ("cubic") and
   Wendland C2 ("wendland2"); runs with another kernel are opened with yt's cubic spline of the
   same support radius, and a warning says so.
+
 Any keyword given to yt_load overrides these and goes on to yt.load.
 """
 import warnings

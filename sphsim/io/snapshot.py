@@ -1,13 +1,16 @@
 """HDF5 snapshots in the GADGET/SWIFT layout, so SPLASH, yt and swiftsimio-style scripts open them.
 
-/Header      Time, Dimension, NumPart_ThisFile, NumPart_Total, NumPart_Total_HighWord (six
-             entries, gas first), MassTable (six zeros: masses are per particle),
-             NumFilesPerSnapshot, BoxSize, Step, plus the zeros GADGET readers expect
-             (Redshift, Omega0, OmegaLambda, HubbleParam, Flag_*); KernelName and
-             KernelSupportRadius (the kernel's support radius in units of h).
-/PartType0   Coordinates, Velocities, Accelerations (N x 3, unused axes zero), Masses, Density,
-             Pressure, SmoothingLength, InternalEnergy, ParticleIDs
-/Parameters  attributes: the fully resolved scene, dotted keys, derived values included.
+::
+
+  /Header      Time, Dimension, NumPart_ThisFile, NumPart_Total, NumPart_Total_HighWord (six
+               entries, gas first), MassTable (six zeros: masses are per particle),
+               NumFilesPerSnapshot, BoxSize, Step, plus the zeros GADGET readers expect
+               (Redshift, Omega0, OmegaLambda, HubbleParam, Flag_*); KernelName and
+               KernelSupportRadius (the kernel's support radius in units of h).
+  /PartType0   Coordinates, Velocities, Accelerations (N x 3, unused axes zero), Masses, Density,
+               Pressure, SmoothingLength, InternalEnergy, ParticleIDs
+  /Parameters  attributes: the fully resolved scene, dotted keys, derived values included.
+
 A snapshot is written to a temporary name and renamed, so a reader never sees half a file.
 Datasets carry the Fletcher32 filter and /Header a digest of the attributes (sphsim.io.integrity),
 both verified on every read; any read or write fault is one line naming the file.

@@ -42,7 +42,7 @@ def conserves_energy(effects):
 
 
 class EnergyDrift:
-    """warn-once check of |E - E0| against tolerance x (|kinetic| + |internal| + |potential|) at t0."""
+    """warn-once check of ``|E - E0|`` against ``tolerance x (|kinetic| + |internal| + |potential|)`` at t0."""
 
     def __init__(self, first_row, tolerance, effects):
         self.active = bool(tolerance) and conserves_energy(effects)

@@ -1,6 +1,7 @@
 """Initial conditions, by the name a scene gives in `scene`.
 
-A scene module defines
+A scene module defines::
+
   SECTIONS                     the config sections only it reads (others' are refused)
   derive(scene) -> Derived     values the config leaves implicit (lambda, smoothing length, ...)
   mean_spacing(scene)          (V/N)^(1/d) of the start: h / it is the eta of the fixed-h rule

@@ -2,7 +2,7 @@
 
 Equal-mass particles on two lattices (spacing m/rho on each side) from -half_width to
 +half_width, so the density jump is carried by the spacing. The tube is wide enough (default
-+-1) that its free ends stay outside the region compared with the exact solution (|x| < 0.5)
++-1) that its free ends stay outside the region compared with the exact solution (``|x| < 0.5``)
 up to t = 0.2. Fixed h = h_factor x the right (coarser) spacing: both sides have neighbours.
 """
 import numpy as np

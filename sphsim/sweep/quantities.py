@@ -88,7 +88,7 @@ def mode_frequency_error(run):
 
 
 def oscillation_period(run):
-    """Period of A = sum m x.v / sum m |x|^2 (breathing, homologous) from the snapshots."""
+    """Period of ``A = sum m x.v / sum m |x|^2`` (breathing, homologous) from the snapshots."""
     return crossing_period(*run.series(homologous_slope))
 
 

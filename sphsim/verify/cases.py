@@ -102,7 +102,7 @@ def linear_mode(m, n, out, periods=4.0, amplitude=0.02, knobs=None):
 
 
 def homologous(dim, n, out, a0, periods, case, knobs=None):
-    """Star given v = a0 x, nu = 0: A(t) = sum m x.v / sum m |x|^2 against the H, C, A equations."""
+    """Star given v = a0 x, nu = 0: ``A(t) = sum m x.v / sum m |x|^2`` against the H, C, A equations."""
     started = time.perf_counter()
     probe = derive(scene_from_dict(relaxed_star(dim, n, relax_time=0.0)))
     lam, radius = probe.lam, probe.radius

@@ -5,6 +5,7 @@
 - `collision_1977`: an off-axis collision with the 1977 and the 1982 equations of motion, and
   the drift of total momentum and angular momentum.
 - `energy_forms`: the energy error of the u-form and the e-form over the Sod tube at two steps.
+
 Each returns rows in sphsim.verify.report's format and saves its figures.
 """
 import math
@@ -62,7 +63,7 @@ def lattice_errors(kernel, h_factor, sides):
 
 
 def disorder_errors(kernel, h_factor, nside):
-    """Interior mean |grad 1| h and |grad x - e_x| of every form against the disorder."""
+    """Interior mean ``|grad 1| h`` and ``|grad x - e_x|`` of every form against the disorder."""
     out = {f: dict(constant=[], linear=[]) for f in ap.GRADIENT_FORMS}
     for disorder in DISORDERS:
         x, h, nb, m, rho, inner = _field(nside, kernel, h_factor, disorder)

@@ -2,7 +2,7 @@
 
     image, extent = render(snapshot, "density", pixels=512)
 
-2D: the SPH interpolant A(x) = sum_j m_j / rho_j A_j W(|x - x_j|, h_j), averaged over each
+2D: the SPH interpolant ``A(x) = sum_j m_j / rho_j A_j W(|x - x_j|, h_j)``, averaged over each
 pixel. 3D, kind="column" (default): the same sum with the column kernel F(R, h) = int W dz,
 the line-of-sight integral along z (for density: the surface density, mass per area); 3D,
 kind="slice": the field on the plane z = z_cm (centre of mass), sampled at pixel centres.
@@ -81,7 +81,7 @@ def render(snapshot, quantity="density", pixels=512, extent=None, kind="column")
 
 
 def render_arrays(x, y, dz, h, weight, table, support, extent, nx, ny, normalise=True, power=2):
-    """The driver on plain arrays: sum_j weight_j table(q) / h_j^power, q = |x - x_j| / h_j."""
+    """The driver on plain arrays: sum_j weight_j table(q) / h_j^power, ``q = |x - x_j| / h_j``."""
     order = np.argsort(y, kind="quicksort")   # serial: 0.03 s on 1e6, "stable" 0.12 s
     f64 = lambda a: np.ascontiguousarray(np.asarray(a, dtype=np.float64)[order])
     x, y, dz, h, weight = f64(x), f64(y), f64(dz), f64(h), f64(weight)

@@ -1,6 +1,7 @@
 """Dimensionless SPH kernels in q = r/h.
 
-Each kernel is one module with:
+Each kernel is one module with::
+
   SUPPORT   support radius in units of h (W = 0 for q >= SUPPORT)
   SIGMA     normalisation (1D, 2D, 3D): W(r, h) = SIGMA[d-1] h^-d f(q)
   w_dwq(q)  jitted, returns (f(q), f'(q)/q). Returning f'/q (computed without a division)
@@ -9,6 +10,7 @@ Each kernel is one module with:
   NAME_all  optional: the same function without branches, which loops that evaluate every
             candidate (fixed h) use in its place in the dimensions BRANCH_FREE_DIMS names
             (they vectorise; see kernels/cubic.py).
+
 A new kernel is one module and one line in KERNELS.
 """
 import importlib

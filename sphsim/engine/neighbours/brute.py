@@ -3,6 +3,6 @@ import numpy as np
 
 
 def neighbour_lists(x, dim, cut):
-    """Sorted indices j with |x_i - x_j| < cut, for every i (self included)."""
+    """Sorted indices j with ``|x_i - x_j| < cut``, for every i (self included)."""
     d2 = ((x[:dim, :, None] - x[:dim, None, :]) ** 2).sum(axis=0)
     return [np.flatnonzero(row < cut * cut) for row in d2]

@@ -20,8 +20,8 @@ from sphsim.engine.neighbours import Lists
 
 
 def neighbour_lists(ranges, x, reach, slack, dim):
-    """Lists of the j among each particle's candidates `ranges` with |x_i - x_j| < max(reach_i,
-    reach_j) + slack_i + slack_j (x (3, N) in the order the ranges index; reach, slack (N,))."""
+    """Lists of the j among each particle's candidates `ranges` with ``|x_i - x_j| < max(reach_i,
+    reach_j) + slack_i + slack_j`` (x (3, N) in the order the ranges index; reach, slack (N,))."""
     counts = _count(ranges.group_of, ranges.first, ranges.ranges, x, reach, slack, dim)
     first = np.zeros(counts.size + 1, dtype=np.int64)
     np.cumsum(counts, out=first[1:])

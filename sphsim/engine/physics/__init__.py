@@ -1,6 +1,7 @@
 """Effects: one module per physical term, looked up by the name a scene gives in `effects`.
 
-An effect module defines
+An effect module defines::
+
   STAGE          "pair" (summed over neighbours) or "particle" (once per particle); "smoothing"
                  for an effect that changes how h is found instead of adding a term (listed in
                  SMOOTHING_EFFECTS; it names its scheme, SCHEME, a module of sphsim/engine/smoothing/)
@@ -24,6 +25,7 @@ An effect module defines
   MAX_DT_RULE               with max_dt: how it reads ("time.force_factor / nu"), for warnings.
   resolve(scene, derived)   optional: {key: value} of its config section with 'auto' resolved,
                             stored in the snapshots' /Parameters as NAME.key.
+
 An EOS module may define start(S, scene) -> bool: fill in the initial state it needs (the ideal
 gas: u on the polytrope) and say whether it changed anything.
 An effect a scene does not name is never imported into the generated loops, so it is neither

@@ -1,4 +1,4 @@
-"""The lecture's mutual toy gravity Phi = (lambda/4) sum_i sum_j m_i m_j |x_i - x_j|^2.
+"""The lecture's mutual toy gravity ``Phi = (lambda/4) sum_i sum_j m_i m_j |x_i - x_j|^2``.
 
 Every particle is pulled to the centre of mass X of the whole system: a_i = -lambda (x_i - X),
 with the total mass folded into lambda as in toy_gravity. The pull sums to zero and is central
@@ -46,7 +46,7 @@ def term(i, S, prm):
 
 
 def potential_energy(S, prm):
-    """(lambda/2) sum_i m_i |x_i - X|^2, equal to Phi with the total mass folded into lambda."""
+    """``(lambda/2) sum_i m_i |x_i - X|^2``, equal to Phi with the total mass folded into lambda."""
     d = S.x - centre_of_mass(S)[:, None]
     return 0.5 * prm.lam * float(np.sum(S.m * np.sum(d * d, axis=0)))
 

@@ -1,6 +1,6 @@
 """Toy-star gravity -lambda x towards the origin (Monaghan & Price 2004, MNRAS 350, 1449).
 
-The lecture's mutual potential (lambda/4) sum_ij m_i m_j |x_i - x_j|^2 reduces to this in the
+The lecture's mutual potential ``(lambda/4) sum_ij m_i m_j |x_i - x_j|^2`` reduces to this in the
 centre-of-mass frame with lambda M folded into lambda, as in Mocz (2011) and the lecture's code.
 """
 import math
@@ -29,7 +29,7 @@ def term(i, S, prm):
 
 
 def potential_energy(S, prm):
-    """sum_i m_i lambda |x_i|^2 / 2."""
+    """``sum_i m_i lambda |x_i|^2 / 2``."""
     return 0.5 * prm.lam * float(np.sum(S.m * np.sum(S.x * S.x, axis=0)))
 
 

@@ -1,6 +1,7 @@
 """Smoothing schemes: how h is found, behind one small interface (the SWIFT scheme-folder idea).
 
-A scheme module provides, for the generated drivers (sphsim/engine/scheme.py):
+A scheme module provides, for the generated drivers (sphsim/engine/scheme.py)::
+
   density_source(dim, traversal)  the source of `density(...)`, its pair loop built by traversal
   pair_source(dim)                {args, setup, per_i, body, finish, gradients, guard}: the
                                   accelerations driver's smoothing pieces; body computes
@@ -9,7 +10,9 @@ A scheme module provides, for the generated drivers (sphsim/engine/scheme.py):
                                   a term keeps a signal speed (sphsim.engine.scheme)
   OMEGA                           the factor P_rho2 carries (" * S.omega[i]" or "")
   EXTRA_BYTES (optional)          {dim: bytes a particle} it keeps beyond the state
-and, at run time, a class `Smoothing(scene, derived, kernel_module)` with
+
+and, at run time, a class `Smoothing(scene, derived, kernel_module)` with::
+
   density(module, S, overwritten, dt) -> (S with rho (and h, Omega) filled in, re-ordered
                                            for the search or, where the last search still
                                            serves, the same state; the arguments the
@@ -17,6 +20,7 @@ and, at run time, a class `Smoothing(scene, derived, kernel_module)` with
   last_order                      the order of the last re-ordering, or None if it kept S's
   report                          a one-line account of particles whose h did not settle, or None
   timings                         seconds spent, by phase (neighbours, density)
+
 The fixed scheme is the default; an effect with STAGE "smoothing" names its own (SCHEME).
 """
 import importlib
