@@ -1,6 +1,6 @@
 """sphsim: Smoothed Particle Hydrodynamics for the command line (toy stars, numba cell lists).
 
-The Python API (README, "Python API"; docs/tutorial.ipynb):
+The Python API (docs/guide/python-api.md; docs/tutorial.ipynb):
 
     import sphsim
     scene = sphsim.load_scene("collapse", {"particles.n": 200})

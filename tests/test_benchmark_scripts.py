@@ -26,7 +26,7 @@ def shipped_rows():
 
 def test_accuracy_cost_reports_and_draws_the_shipped_study(accuracy_cost, tmp_path, capsys):
     """Its table, cheapest settings and convergence rates, and its three-panel figure, from the
-    rows in docs/accuracy_cost.csv (what README's tables quote)."""
+    rows in docs/accuracy_cost.csv (what the docs' tables quote)."""
     rows = shipped_rows()
     assert {r["case"] for r in rows} == set(accuracy_cost.CASES)
     accuracy_cost.report(rows)

@@ -11,7 +11,7 @@ leaves out a star centred on the origin. yt_load passes what the frontend honour
 - bounding_box: the particles' bounding cube padded by the largest support radius, so every
   particle and all of its kernel lie inside the (periodic) domain;
 - kernel_name: yt's name for the run's kernel. SmoothingLength in the file is the support
-  radius (see io.py), which is what yt's kernels take. yt has the cubic spline ("cubic") and
+  radius (see sphsim.io.snapshot), which is what yt's kernels take. yt has the cubic spline ("cubic") and
   Wendland C2 ("wendland2"); runs with another kernel are opened with yt's cubic spline of the
   same support radius, and a warning says so.
 

@@ -13,8 +13,8 @@ waiting 4.0 s, one thread 4.5 s. So:
 """
 import os
 
-# Below this many particles a run uses one thread (README: at N = 1e3 two threads gained 1.2x
-# even with spinning threads on an idle machine, at 1e4 1.85x).
+# Below this many particles a run uses one thread (docs/performance.md: at N = 1e3 two threads
+# gained 1.2x even with spinning threads on an idle machine, at 1e4 1.85x).
 SERIAL_BELOW = 2000
 
 

@@ -8,7 +8,7 @@ h_i = eta (m_i/rho_i)^(1/d), with eta = (N_ngb / V_d)^(1/d) / SUPPORT.
 `auto` grows the count with the particle number N: SPH converges only when h -> 0 and
 N_ngb -> infinity together (Zhu, Hernquist & Li 2015, ApJ 800, 6, argue N_ngb ~ N^0.5), and at
 a fixed count the error stops falling. AUTO_EXPONENT and AUTO_COEFFICIENT hold the law measured
-for sphsim with wendland_c4 (README, "The price of accuracy"), meant for the Wendland kernels:
+for sphsim with wendland_c4 (docs/guide/accuracy-and-cost.md), meant for the Wendland kernels:
 the B-splines pair up at the larger counts (tests/test_kernels.py).
 """
 import math
@@ -20,7 +20,7 @@ from sphsim.scene.schema import AUTO, UNSET
 
 UNIT_BALL_VOLUME = (2.0, math.pi, 4.0 * math.pi / 3.0)   # length, area, volume of radius 1
 
-# N_ngb = A_d N^P, measured on this code with wendland_c4 (README, "The price of accuracy"): the
+# N_ngb = A_d N^P, measured on this code with wendland_c4 (docs/guide/accuracy-and-cost.md): the
 # count that minimises the settled 2D star's density error (fixed h, seed 42) is about 23, 32, 44
 # and >= 56 at N = 400, 1600, 6400 and 25600, which 5 N^0.25 fits; the 1D m = 2 mode (variable
 # h) is best near 6-10 at N = 100-800 and breaks up at 6 for N = 400 (3 N^0.25 keeps 9.5-16);
