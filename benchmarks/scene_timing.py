@@ -7,12 +7,14 @@ from a copy of its own (this tree's sphsim/ is copied first, so editing it meanw
 nothing), so the two never share numba's cache or the generated drivers. Cached:
 after one untimed run of each code; cold (--cold N): N runs each with empty caches. The two codes
 alternate run by run, so a change in the machine's load falls on both. Prints one JSON line per
-scene and a table: best and median wall seconds, and this tree's best over the other's.
+scene and a table: best and median wall seconds, this tree's best over the other's, and the same
+ratio of CPU seconds (the run and its children), steadier than wall time on a shared machine.
 """
 import argparse
 import io
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -38,21 +40,27 @@ def unpack(commit, folder):
     return folder
 
 
+def children_cpu():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def timed_run(tree, scene, work, cache):
-    """Wall seconds of one `sphsim run` of `scene` with the sphsim in `tree`."""
+    """(wall, CPU) seconds of one `sphsim run` of `scene` with the sphsim in `tree` (CPU: the run,
+    its compile servers and figure helper, all children that have ended)."""
     env = dict(os.environ, PYTHONPATH=str(tree), NUMBA_CACHE_DIR=f"{cache}/numba",
                SPHSIM_CACHE_DIR=f"{cache}/sphsim", MPLBACKEND="Agg")
     cmd = [sys.executable, "-m", "sphsim.cli", "run", scene, "-o", str(work / "out"), "--overwrite"]
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), children_cpu()
     done = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - started
+    wall, cpu = time.perf_counter() - started, children_cpu() - cpu
     if done.returncode != 0:
         raise SystemExit(f"{scene} failed with {tree}: {done.stderr.strip().splitlines()[-1:]}")
-    return wall
+    return wall, cpu
 
 
 def compare(trees, scene, repeats, cold, work):
-    """{label: {"cached": [s...], "cold": [s...]}} for one scene, the codes alternated."""
+    """{label: {"cached": [(wall, cpu)...], "cold": [...]}} for one scene, the codes alternated."""
     times = {label: {"cached": [], "cold": []} for label in trees}
     for k in range(cold):
         for label, tree in trees.items():
@@ -66,8 +74,13 @@ def compare(trees, scene, repeats, cold, work):
 
 
 def summary(times):
-    return {kind: {"best": round(min(v), 3), "median": round(statistics.median(v), 3)}
-            for kind, v in times.items() if v}
+    out = {}
+    for kind, runs in times.items():
+        if runs:
+            wall, cpu = zip(*runs)
+            out[kind] = {"best": round(min(wall), 3), "median": round(statistics.median(wall), 3),
+                         "cpu_best": round(min(cpu), 3), "cpu_median": round(statistics.median(cpu), 3)}
+    return out
 
 
 def main():
@@ -91,13 +104,14 @@ def main():
             rows.append(row)
             print(json.dumps(row), flush=True)
     print(f"\n{'scene':<22} {'kind':<7} {'this best':>10} {'other best':>11} {'ratio':>6} "
-          f"{'this median':>12} {'other median':>13}")
+          f"{'this median':>12} {'other median':>13} {'CPU ratio (best)':>17}")
     for row in rows:
         for kind in ("cold", "cached"):
             if kind in row["this"]:
                 t, o = row["this"][kind], row["other"][kind]
                 print(f"{row['scene']:<22} {kind:<7} {t['best']:>10.3f} {o['best']:>11.3f} "
-                      f"{t['best'] / o['best']:>6.3f} {t['median']:>12.3f} {o['median']:>13.3f}")
+                      f"{t['best'] / o['best']:>6.3f} {t['median']:>12.3f} {o['median']:>13.3f} "
+                      f"{t['cpu_best'] / o['cpu_best']:>17.3f}")
 
 
 if __name__ == "__main__":
