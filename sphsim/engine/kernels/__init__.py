@@ -12,6 +12,9 @@ Each kernel is one module with::
             (they vectorise; see kernels/cubic.py).
 
 A new kernel is one module and one line in KERNELS.
+
+May import: `sphsim.engine.jit` only; nothing of the physics, the smoothing schemes or the
+loops (an import-linter contract in pyproject.toml).
 """
 import importlib
 

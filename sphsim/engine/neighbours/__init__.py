@@ -1,4 +1,8 @@
-"""Neighbour search. Knows nothing of physics: positions (and smoothing lengths) in, ranges out."""
+"""Neighbour search. Knows nothing of physics: positions (and smoothing lengths) in, ranges out.
+
+May import: `sphsim.engine.jit` only; nothing of the kernels, the physics, the smoothing schemes
+or the loops (import-linter contracts in pyproject.toml).
+"""
 from typing import NamedTuple
 
 import numpy as np

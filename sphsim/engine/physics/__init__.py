@@ -30,6 +30,10 @@ An EOS module may define start(S, scene) -> bool: fill in the initial state it n
 gas: u on the polytrope) and say whether it changed anything.
 An effect a scene does not name is never imported into the generated loops, so it is neither
 compiled nor run (see sphsim/engine/scheme.py).
+
+May import: `sphsim.engine.jit` and `sphsim.analysis` (exact values a term's parameters need);
+not the kernels or the neighbour search (an import-linter contract in pyproject.toml). The
+'auto' values of a section come resolved in `derived` from the scene layer.
 """
 import importlib
 

@@ -22,6 +22,9 @@ and, at run time, a class `Smoothing(scene, derived, kernel_module)` with::
   timings                         seconds spent, by phase (neighbours, density)
 
 The fixed scheme is the default; an effect with STAGE "smoothing" names its own (SCHEME).
+
+May import: the neighbour search, the physics registry, the loop drivers' traversal
+(`sphsim.engine.scheme`), `sphsim.engine.particles` and `sphsim.engine.jit`.
 """
 import importlib
 
