@@ -83,6 +83,8 @@ def test_a_lock_left_by_a_killed_process_is_stale(tmp_path):
             "print('locked', flush=True); time.sleep(60)")
     proc = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.PIPE, text=True)
     assert proc.stdout.readline().strip() == "locked"
+    # DIR/.sphsim.lock, as the reliability page says: the file every sphsim, older or newer, checks
+    assert str(proc.pid) in (tmp_path / ".sphsim.lock").read_text()
     with pytest.raises(FolderLocked, match=f"pid {proc.pid} "):
         FolderLock(tmp_path).acquire()
     proc.kill()
@@ -128,7 +130,7 @@ def test_sweep_run_folders_are_locked_and_literal(tmp_path):
     assert busy["status"] == "failed" and "in use by another run" in busy["error"], busy
     done = execute(data, sets, str(folder), ["final"])
     assert done["status"] == "ok", done
-    assert (folder / "snapshot_0002.h5").is_file() and not (folder / ".sphsim.run.lock").exists()
+    assert (folder / "snapshot_0002.h5").is_file() and not (folder / ".sphsim.lock").exists()
 
 
 # -- 3. bounded input ------------------------------------------------------------------------------

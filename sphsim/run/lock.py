@@ -1,7 +1,7 @@
 """One writer per output folder: an advisory lock held from the "folder already holds a run"
 check to the end of the run.
 
-The lock is fcntl.flock on FOLDER/.sphsim.run.lock. The kernel drops it when its holder dies, however
+The lock is fcntl.flock on FOLDER/.sphsim.lock. The kernel drops it when its holder dies, however
 it dies (SIGKILL included), so a lock left by a dead process is recognised as stale simply by
 being free, with no pid guessing. The file holds the holder's pid, host and start time, so the
 refusal names the run that has the folder. A live lock on another host (a network file system
@@ -14,7 +14,7 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
-LOCK_FILE = ".sphsim.run.lock"
+LOCK_FILE = ".sphsim.lock"
 
 
 class FolderLocked(OSError):
