@@ -271,7 +271,3 @@ def entry():
         except (OSError, ValueError):   # a reader that went away (| head): nothing to tell it
             pass
     os._exit(code or 0)
-
-
-if __name__ == "__main__":
-    entry()

@@ -9,10 +9,10 @@ that compiles and writes numba's cache, then loads the result from the cache lik
 process. The first run on a machine executes the same machine code as every run after it.
 
 Sooner: compiling is most of a cold first run (collapse scene, one thread: eight dispatchers,
-all serial twins, sphsim.engine.jit.Twins). `warm_up(scene)` finds every signature one force
-evaluation needs by running it on a few particles with the jitted functions swapped for their
-Python originals (milliseconds), then has two servers compile them at once while this process
-readies numba to load them.
+all serial twins, sphsim.engine.jit.Twins). `compile_elsewhere(jobs, servers=2)` has two servers
+compile a list of (dispatcher, argument types) at once while this process readies numba to load
+them. The service knows nothing of what it compiles: the run's warm-up (sphsim.run.warm_up) finds
+the signatures one force evaluation needs and hands them in.
 
 SPHSIM_COMPILE=inprocess turns all of this off (numba's own behaviour).
 """
