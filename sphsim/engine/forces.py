@@ -35,6 +35,9 @@ class Forces:
         self._gradients = [(n, mod) for n, mod in enumerate(effects) if getattr(mod, "GRADIENTS", False)]
         self._structure = len(traversal(scheme_module(scene.effects), scene.dim, periodic).ARGS.split(","))
         self._sigma = kmod.SIGMA[scene.dim - 1]
+        # effects whose field the gravity seam computes (self-gravity): imported only where named
+        self._fields = [(n, mod) for n, mod in enumerate(effects) if getattr(mod, "FIELD", False)]
+        self._gravity = _gravity_field(scene) if self._fields else None
         self._potentials = [(mod.potential_energy, n) for n, mod in enumerate(effects)
                             if hasattr(mod, "potential_energy")]
         self._max_dts = [(mod.max_dt, n) for n, mod in enumerate(effects) if hasattr(mod, "max_dt")]
@@ -44,6 +47,8 @@ class Forces:
         self.smoothing = scheme_module(scene.effects).Smoothing(scene, derived, kmod)
         self.wnorm = kmod.SIGMA[scene.dim - 1] / derived.h**scene.dim   # fixed h's W(0) / m
         self.timings = dict(neighbours=0.0, density=0.0, force=0.0)   # seconds, accumulated
+        if self._fields:
+            self.timings["gravity"] = 0.0
         self._overwritten = ("rho", "a", "dudt", "vsig", "omega") + (("P", "P_rho2", "cs") if self.needs_eos else ())
 
     def __call__(self, S, dt=None, follow=()):
@@ -59,6 +64,8 @@ class Forces:
             self.params[n] = prepare(S, self.params[n])
         if self._gradients:
             self._update_gradient_terms(S, geometry, dt)
+        if self._fields:
+            self._fill_fields(S)
         self.module.accelerations(S, *geometry, *self.params)
         if self.evolves_e:
             self._add_work(S)
@@ -67,6 +74,13 @@ class Forces:
         for arr in follow if order is not None else ():
             self.smoothing.reorder.follow(arr, order)
         return S
+
+    def _fill_fields(self, S):
+        t0 = perf_counter()
+        field = self._gravity(S.x, S.m, S.h, S.ids)
+        for n, mod in self._fields:
+            self.params[n] = mod.fill(self.params[n], field, S)
+        self.timings["gravity"] += perf_counter() - t0
 
     def _update_gradient_terms(self, S, geometry, dt):
         """div v and the size of curl v of every particle, handed to the terms that read them (update)."""
@@ -111,3 +125,11 @@ class Forces:
 
     def potential_energy(self, S):
         return sum(energy(S, self.params[n]) for energy, n in self._potentials)
+
+
+def _gravity_field(scene):
+    """The self-gravity field of the scene's gravity section (sphsim.engine.gravity)."""
+    from sphsim.engine.gravity import Field
+
+    cfg = scene.gravity
+    return Field(scene.kernel.kind, cfg.G, cfg.opening_angle, cfg.method)

@@ -191,9 +191,24 @@ def _check_consistency(scene):
     _check_neighbours(scene)
     if AUTO not in (vh.h_min, vh.h_max) and vh.h_min >= vh.h_max:
         raise ConfigError(f"variable_h.h_min: must be below variable_h.h_max = {vh.h_max:g} (got {vh.h_min:g})")
+    if "self_gravity" in scene.effects:
+        _check_self_gravity(scene)
     if "energy" in scene.effects and scene.eos.kind != "ideal_gas":
         raise ConfigError("effects: 'energy' evolves u, which only eos.kind: ideal_gas reads "
                           f"(got eos.kind: {scene.eos.kind})")
+
+
+def _check_self_gravity(scene):
+    """Self-gravity is the 3D Newtonian field of an open box (no periodic images, no 1D/2D
+    potential, whose log or linear growth is another physics)."""
+    from sphsim.scene.box import scene_box
+
+    if scene.dim != 3:
+        raise ConfigError(f"effects: self_gravity is 3D only (got dim: {scene.dim}); "
+                          "in 1D and 2D use toy_gravity or mutual_gravity")
+    if scene_box(scene)[2]:
+        raise ConfigError("effects: self_gravity needs an open box (no periodic images); "
+                          f"this scene wraps along {', '.join(scene_box(scene)[2])}")
 
 
 def _check_steps(time):

@@ -207,6 +207,16 @@ class ConductivityConfig:
 
 
 @dataclass(frozen=True)
+class GravityConfig:
+    """Self-gravity (the self_gravity effect; sphsim.engine.gravity): Newton's G, the tree's
+    opening angle (a node of opening radius b_max acts as its multipoles where b_max < theta d),
+    and the method: a tree walk, or the O(N^2) direct sum."""
+    G: float = option(1.0, as_float, positive)
+    opening_angle: float = option(0.5, as_float, lambda t: None if 0 < t <= 1.5 else "must be in (0, 1.5]")
+    method: str = option("tree", as_str, one_of("tree", "direct"))
+
+
+@dataclass(frozen=True)
 class EnergyConfig:
     """What the energy effect evolves: u by du/dt, or e = v^2/2 + u by de/dt (u = e - v^2/2)."""
     form: str = option("internal", as_str, one_of("internal", "total"))
@@ -287,6 +297,7 @@ class Scene:
     viscosity: ViscosityConfig = ViscosityConfig()
     viscosity_switch: ViscositySwitchConfig = ViscositySwitchConfig()
     conductivity: ConductivityConfig = ConductivityConfig()
+    gravity: GravityConfig = GravityConfig()
     energy: EnergyConfig = EnergyConfig()
     kernel: KernelConfig = KernelConfig()
     variable_h: VariableHConfig = VariableHConfig()

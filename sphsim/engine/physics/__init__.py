@@ -28,6 +28,8 @@ An effect module defines::
                             update(S, prm, divv, curl, dt, order) -> prm (order: the re-ordering
                             of the state since the last pass, or None); carried(prm) -> {name:
                             array} and restore(prm, carried) -> prm keep its state across resumes.
+  FIELD                     optional, True when its prm is filled before each force pass by the
+                            gravity seam (sphsim.engine.gravity): fill(prm, field, S) -> prm.
   USES                      optional: the modules its jitted code calls into (their source goes
                             into the generated module's fingerprint, so an edit recompiles)
   resolve(scene, derived)   optional: {key: value} of its config section with 'auto' resolved,
@@ -53,6 +55,7 @@ EFFECTS = {
     "viscosity": "sphsim.engine.physics.viscosity",
     "viscosity_switch": "sphsim.engine.physics.viscosity_switch",
     "conductivity": "sphsim.engine.physics.conductivity",
+    "self_gravity": "sphsim.engine.physics.self_gravity",
     "energy": "sphsim.engine.physics.energy",
     "variable_h": "sphsim.engine.physics.variable_h",
 }

@@ -1,0 +1,137 @@
+"""Kernel-softened gravity of one particle: the field of a mass spread as the SPH kernel W(r, h).
+
+Softening by the kernel itself (Price & Monaghan 2007, MNRAS 374, 1347) makes gravity and the
+hydrodynamics see the same mass distribution, and beyond the kernel's support (SUPPORT h) the
+field is exactly Newtonian. For a kernel W = SIGMA h^-3 f(q) (3D), the mass fraction inside q is
+M(q) = 4 pi SIGMA int_0^q f(s) s^2 ds, and per unit G m:
+
+  acceleration  -(1/h^3) F(q) (x_i - x_j),   F(q) = M(q) / q^3   (finite at q = 0)
+  potential     -(1/h) P(q),                 P(q) = 1/S + int_q^S M(s)/s^2 ds   (1/q for q >= S)
+  d phi / dh    (1/h^2) D(q),                D(q) = P(q) - M(q)/q   (0 for q >= S)
+
+D is what the softening correction of variable h needs (Price & Monaghan 2007, their zeta).
+
+Every kernel gets the same treatment: F, P and D are tabulated once per run on TABLE_SIZE
+intervals of [0, S] and read by linear interpolation (relative error ~1e-7; tests/test_gravity.py
+compares the cubic spline's table with its closed form), so a new kernel needs nothing here.
+M is integrated by Simpson's rule on a grid FINE times finer and normalised to M(S) = 1 (the
+Gaussian's neglected tail beyond q = 5 is 1e-11 of the mass).
+"""
+from typing import NamedTuple
+
+import numpy as np
+
+from sphsim.engine import kernels
+from sphsim.engine.jit import jit, jit_term
+
+TABLE_SIZE = 4096
+FINE = 8
+
+
+class Softening(NamedTuple):
+    support: float      # S: the kernel's support in units of h
+    step: float         # S / TABLE_SIZE
+    force: np.ndarray   # F at q = k step, k = 0 .. TABLE_SIZE
+    potential: np.ndarray   # P
+    dh: np.ndarray      # D
+
+
+def softening_tables(kernel_name):
+    """The tables of kernel `kernel_name` (a key of sphsim.engine.kernels.KERNELS)."""
+    module = kernels.kernel_module(kernel_name)
+    w_dwq = kernels.kernel_function(kernel_name, 3)
+    support = float(module.SUPPORT)
+    force, potential, dh = _tables(w_dwq, module.SIGMA[2], support, TABLE_SIZE, FINE)
+    return Softening(support=support, step=support / TABLE_SIZE, force=force, potential=potential, dh=dh)
+
+
+@jit
+def _tables(w_dwq, sigma, support, size, fine):
+    """(F, P, D) on size + 1 points: M(q) by Simpson's rule over `fine` pairs of sub-intervals."""
+    n = size * fine * 2
+    ds = support / n
+    integrand = np.empty(n + 1)
+    for k in range(n + 1):
+        s = k * ds
+        integrand[k] = w_dwq(s)[0] * s * s
+    mass = np.zeros(size + 1)
+    per = 2 * fine
+    for t in range(size):
+        acc = 0.0
+        for p in range(t * per, (t + 1) * per, 2):
+            acc += integrand[p] + 4.0 * integrand[p + 1] + integrand[p + 2]
+        mass[t + 1] = mass[t] + acc * ds / 3.0
+    mass *= 1.0 / mass[size]   # M(S) = 1: the whole particle inside its support (4 pi sigma folded in)
+    step = support / size
+    force = np.empty(size + 1)
+    potential = np.empty(size + 1)
+    dh = np.empty(size + 1)
+    # int_q^S M/s^2 ds by the trapezoid rule from the outside in (M/s^2 is smooth away from 0,
+    # where M/s^2 -> 0 linearly); the tables' own interval, so refined as F is
+    potential[size] = 1.0 / support
+    for t in range(size - 1, -1, -1):
+        q0, q1 = t * step, (t + 1) * step
+        g0 = mass[t] / (q0 * q0) if t > 0 else 0.0
+        g1 = mass[t + 1] / (q1 * q1)
+        potential[t] = potential[t + 1] + 0.5 * (g0 + g1) * step
+    force[0] = 4.0 * np.pi * sigma * w_dwq(0.0)[0] / 3.0 / _norm(w_dwq, sigma, support)
+    for t in range(1, size + 1):
+        q = t * step
+        force[t] = mass[t] / (q * q * q)
+        dh[t] = potential[t] - mass[t] / q
+    dh[0] = potential[0]
+    dh[size] = 0.0
+    return force, potential, dh
+
+
+@jit
+def _norm(w_dwq, sigma, support):
+    """4 pi sigma int_0^S f s^2 ds (one for a normalised kernel): F(0) is divided by it as M is."""
+    n = 20000
+    ds = support / n
+    acc = 0.0
+    for k in range(0, n, 2):
+        a, b, c = k * ds, (k + 1) * ds, (k + 2) * ds
+        acc += w_dwq(a)[0] * a * a + 4.0 * w_dwq(b)[0] * b * b + w_dwq(c)[0] * c * c
+    return 4.0 * np.pi * sigma * acc * ds / 3.0
+
+
+@jit_term
+def lookup(table, step, q):
+    """table at q (linear between its points); q < S."""
+    t = q / step
+    k = int(t)
+    frac = t - k
+    return table[k] + frac * (table[k + 1] - table[k])
+
+
+@jit_term
+def pair_force(soft, r2, hi, hj):
+    """The symmetric softened factor f with a_i = -G m_j f (x_i - x_j): the mean of the fields of
+    j spread over h_i and over h_j, so the pair's forces are equal and opposite; 1/r^3 beyond both."""
+    r = np.sqrt(r2)
+    fi = one_force(soft, r, r2, hi)
+    fj = one_force(soft, r, r2, hj)
+    return 0.5 * (fi + fj)
+
+
+@jit_term
+def one_force(soft, r, r2, h):
+    q = r / h
+    if q >= soft.support:
+        return 1.0 / (r2 * r)
+    return lookup(soft.force, soft.step, q) / (h * h * h)
+
+
+@jit_term
+def pair_potential(soft, r, hi, hj):
+    """The symmetric softened potential per unit G m_j (negative): the mean over h_i and h_j."""
+    return 0.5 * (one_potential(soft, r, hi) + one_potential(soft, r, hj))
+
+
+@jit_term
+def one_potential(soft, r, h):
+    q = r / h
+    if q >= soft.support:
+        return -1.0 / r
+    return -lookup(soft.potential, soft.step, q) / h
