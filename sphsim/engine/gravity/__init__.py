@@ -4,6 +4,7 @@ O(N^2) sum (the `self_gravity` effect, sphsim.engine.physics.self_gravity, reads
   softening.py   the field of one particle spread as the kernel: tabulated for any kernel
   moments.py     mass, centre of mass and quadrupole on the kd-tree's nodes
   walk.py        the group walk (Barnes-Hut, geometric b_max criterion) and the direct sum
+  correction.py  variable h's softening correction (Price & Monaghan 2007)
 
 May import: the kernels, the kd-tree (sphsim.engine.neighbours.tree) and sphsim.engine.jit;
 not the physics terms, the smoothing schemes or the loops (import-linter contracts).
@@ -12,6 +13,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sphsim.engine import kernels
+from sphsim.engine.gravity.correction import correction, zeta_over_omega
 from sphsim.engine.gravity.moments import node_moments
 from sphsim.engine.gravity.softening import softening_tables
 from sphsim.engine.gravity.walk import direct_field, tree_field
@@ -29,7 +32,8 @@ class FieldResult(NamedTuple):
 
 
 class Field:
-    """Callable: (x (3, N), m, h, ids) -> FieldResult, in the order the arrays came in.
+    """Callable: (x (3, N), m, h, ids[, rho, omega]) -> FieldResult, in the order the arrays came in.
+    With rho and omega (variable h), the accelerations include the softening correction.
 
     method "tree" walks a kd-tree built over the positions (particles in a leaf ordered by ID,
     so the sums depend on the particles, not on the order they came in: a resumed run gets the
@@ -37,25 +41,35 @@ class Field:
 
     def __init__(self, kernel_name, G, opening_angle, method="tree", leaf_size=LEAF_SIZE):
         self.soft = softening_tables(kernel_name)
+        self.kernel = kernels.kernel_function(kernel_name, 3)
+        self.sigma = kernels.kernel_module(kernel_name).SIGMA[2]
         self.G, self.theta, self.method, self.leaf_size = float(G), float(opening_angle), method, leaf_size
 
-    def __call__(self, x, m, h, ids):
-        n = m.shape[0]
-        acc, phi, dphi = np.empty((3, n)), np.empty(n), np.empty(n)
-        if self.method == "direct":
-            direct_field(x, m, h, self.soft, acc, phi, dphi)
-        else:
-            self._tree(x, m, h, ids, acc, phi, dphi)
-        return FieldResult(acc=acc * self.G, phi=phi * self.G, dphi=dphi * self.G)
-
-    def _tree(self, x, m, h, ids, acc, phi, dphi):
-        tree = build_tree(x, 3, ids, leaf_size=self.leaf_size)
+    def __call__(self, x, m, h, ids, rho=None, omega=None):
+        # The direct sum walks a one-leaf "tree" for the correction: everything is near.
+        tree = build_tree(x, 3, ids, leaf_size=self.leaf_size if self.method == "tree" else m.size + 1)
         order = tree.order
         xt, mt, ht = np.ascontiguousarray(x[:, order]), m[order], h[order]
         mom = node_moments(tree.child, tree.start, tree.end, xt, mt, ht)
-        at, pt, dt = np.empty_like(acc), np.empty_like(phi), np.empty_like(dphi)
-        tree_field(tree.child, tree.start, tree.end, tree.leaves, *mom, xt, mt, ht, self.soft, self.theta,
-                   2 * tree.depth + 4, at, pt, dt)
-        acc[:, order] = at
-        phi[order] = pt
-        dphi[order] = dt
+        n = m.shape[0]
+        acc, phi, dphi = np.empty((3, n)), np.empty(n), np.empty(n)
+        if self.method == "direct":
+            direct_field(xt, mt, ht, self.soft, acc, phi, dphi)
+        else:
+            tree_field(tree.child, tree.start, tree.end, tree.leaves, *mom, xt, mt, ht, self.soft, self.theta,
+                       2 * tree.depth + 4, acc, phi, dphi)
+        acc *= self.G
+        phi *= self.G
+        dphi *= self.G
+        if rho is not None:
+            z = zeta_over_omega(ht, rho[order], omega[order], dphi)
+            correction(tree.child, tree.start, tree.end, tree.leaves, mom.lo, mom.hi, mom.hmax, xt, mt, ht, z,
+                       self.kernel, self.sigma, self.soft.support, 2 * tree.depth + 4, acc)
+        return FieldResult(acc=_scattered(acc, order), phi=_scattered(phi, order), dphi=_scattered(dphi, order))
+
+
+def _scattered(values, order):
+    """values (..., N) in tree order back in the callers' order."""
+    out = np.empty_like(values)
+    out[..., order] = values
+    return out
