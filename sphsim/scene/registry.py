@@ -25,6 +25,8 @@ SCENES = {
     "sedov": "sphsim.scene.sedov",
     "noh": "sphsim.scene.noh",
     "kelvin_helmholtz": "sphsim.scene.kelvin_helmholtz",
+    "polytrope": "sphsim.scene.polytrope",
+    "evrard": "sphsim.scene.evrard",
 }
 
 ALL_SECTIONS = ("particles", "star", "initial", "perturbation", "star1", "star2", "collision",
