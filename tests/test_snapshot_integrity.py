@@ -170,8 +170,10 @@ def test_info_leaves_out_the_parameters_of_effects_the_scene_does_not_use(snapsh
     result = info(snapshot[0])
     assert result.exit_code == 0 and "integrity:  checksums verified; physically valid" in result.output
     assert "viscosity.alpha" not in result.output and "variable_h.tolerance" not in result.output
+    assert "gravity.G" not in result.output   # self_gravity's section is named gravity
     assert "damping.nu = " in result.output and "toy_gravity.lambda = " in result.output
-    assert "(not shown: conductivity, energy, variable_h, viscosity, viscosity_switch: effects this scene does not use)" in result.output
+    assert ("(not shown: conductivity, energy, gravity, variable_h, viscosity, viscosity_switch: effects this "
+            "scene does not use)") in result.output
 
 
 def test_every_metadata_byte_flipped_is_refused_or_reads_the_same(snapshot, tmp_path):

@@ -267,12 +267,14 @@ def info(snapshot):
 
 def _used_parameters(parameters):
     """(keys to show, sorted; sections of effects the stored `effects` list does not name)."""
-    from sphsim.engine.physics import EFFECTS
+    from sphsim.engine.physics import EFFECTS, section_of
 
     effects = parameters.get("effects")
     if not isinstance(effects, list):   # a file from another code: show everything
         return sorted(parameters), []
-    unused = {key.split(".", 1)[0] for key in parameters if key.split(".", 1)[0] in EFFECTS} - set(effects)
+    sections = {section_of(name) for name in EFFECTS}
+    unused = ({key.split(".", 1)[0] for key in parameters if key.split(".", 1)[0] in sections}
+              - {section_of(name) for name in effects})
     return sorted(k for k in parameters if k.split(".", 1)[0] not in unused), sorted(unused)
 
 

@@ -17,6 +17,7 @@ from sphsim.run.simulation import Simulation
 from sphsim.scene.config import scene_from_dict
 from sphsim.scene.registry import derive
 from sphsim.verify.hard_cases import cases as hard_cases
+from sphsim.verify.self_gravity import cases as star_cases
 from sphsim.verify.lecture import cases as lecture_cases
 from sphsim.viz._figure import subplots
 
@@ -170,6 +171,7 @@ def cases(quick, knobs=None):
         ("sod", lambda out: shock_tube(n_sod, out, knobs)),
         *lecture_cases(quick),
         *hard_cases(quick),
+        *star_cases(quick),
     ]
 
 

@@ -28,6 +28,10 @@ def plot_snapshot(snapshot, scatter=False):
 
     if snapshot.parameters.get("scene") in hard_cases.SCENES:
         return hard_cases.figure(snapshot)
+    from sphsim.viz import stars
+
+    if snapshot.parameters.get("scene") in stars.SCENES:
+        return stars.figure(snapshot)
     return _star_figure(snapshot, scatter)
 
 

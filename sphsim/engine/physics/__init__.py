@@ -60,6 +60,16 @@ EFFECTS = {
     "variable_h": "sphsim.engine.physics.variable_h",
 }
 
+# The config section an effect reads where it is not named after the effect (the issue's and
+# the field's `gravity.G` for self_gravity): `sphsim info` hides it with its effect.
+SECTION_OF = {"self_gravity": "gravity"}
+
+
+def section_of(effect_name):
+    """The config section of effect `effect_name`."""
+    return SECTION_OF.get(effect_name, effect_name)
+
+
 # Effects that are a smoothing-length scheme rather than a term (STAGE "smoothing"): listed here
 # so that a fixed-h scene never imports them to ask.
 SMOOTHING_EFFECTS = ("variable_h",)

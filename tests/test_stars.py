@@ -1,0 +1,90 @@
+"""Stars under self-gravity: the polytrope and Evrard starts against their exact mass profiles
+and potential energies, momentum and energy of short runs, resume bitwise, the 1D/2D refusal."""
+import h5py
+import numpy as np
+import pytest
+
+import sphsim
+from sphsim.analysis import self_gravity as exact
+from sphsim.engine.forces import Forces
+from sphsim.scene.registry import derive, scene_module
+
+from helpers import cli
+
+
+def start(name, **overrides):
+    scene = sphsim.load_scene(name, overrides)
+    derived = derive(scene)
+    S, _ = scene_module(scene.scene).initial_state(scene, derived, relax=None)
+    return scene, derived, S
+
+
+@pytest.mark.parametrize("name, fraction", [("polytrope", exact.polytrope_mass_fraction),
+                                            ("evrard", lambda r, R: np.clip(r / R, 0, 1) ** 2)])
+def test_start_follows_the_exact_mass_profile(name, fraction):
+    scene, _, S = start(name, **{"particles.n": 4000})
+    r = np.sort(np.sqrt((S.x ** 2).sum(axis=0)))
+    shells = np.unique(np.round(r, 12))   # a lattice's shells hold many particles at one radius
+    below = np.searchsorted(r, shells - 1e-12, side="left") / r.size      # mass fraction inside each shell
+    through = np.searchsorted(r, shells + 1e-12, side="right") / r.size   # and with it
+    wanted = fraction(shells, scene.star.radius)
+    assert S.m.sum() == pytest.approx(1.0) and np.ptp(S.m) == 0.0
+    assert np.all(wanted > below - 0.005) and np.all(wanted < through + 0.005)
+    assert r[-1] <= scene.star.radius
+
+
+def test_evrard_start_has_the_exact_potential_energy():
+    scene, derived, S = start("evrard", **{"particles.n": 4000})
+    forces = Forces(scene, derived)
+    S = forces(S)
+    # softening by h takes a little binding from the cusp: within 2% at N = 4000, 1% at 1e5 (docs)
+    assert forces.potential_energy(S) == pytest.approx(exact.evrard_potential_energy(1.0, 1.0, 1.0), rel=0.02)
+
+
+def test_short_run_conserves_momentum_to_round_off_and_energy(tmp_path):
+    scene = sphsim.load_scene("evrard", {"particles.n": 400, "time.t_end": 0.4, "output.every": 0.2,
+                                         "gravity.method": "direct"})
+    sim = sphsim.Simulation(scene)
+    sim.run(tmp_path / "run")
+    S = sim.state
+    momentum = np.abs((S.m * S.v).sum(axis=1)).max()
+    assert momentum < 1e-14 * (S.m * np.abs(S.v).sum(axis=0)).sum()
+    rows = np.genfromtxt(tmp_path / "run" / "diagnostics.csv", delimiter=",", names=True)
+    total = rows["total_energy"]
+    assert np.abs(rows["potential_energy"]).min() > 0.5   # the potential is in the diagnostics
+    assert np.abs(total - total[0]).max() < 2e-3 * abs(total[0])
+
+
+def test_a_resumed_self_gravity_run_is_bitwise_the_uninterrupted_one(tmp_path):
+    scene = sphsim.load_scene("polytrope", {"particles.n": 500, "time.t_end": 0.3, "output.every": 0.1})
+    sphsim.Simulation(scene).run(tmp_path / "full")
+    out = tmp_path / "run"
+    with pytest.raises(sphsim.RunInterrupted):
+        sphsim.Simulation(scene).run(out, stop=lambda: True)
+    sphsim.Simulation.resume(out).run()
+    for name in ("snapshot_0001.h5", "snapshot_0003.h5"):
+        with h5py.File(out / name) as a, h5py.File(tmp_path / "full" / name) as b:
+            for dataset in b["PartType0"]:
+                assert np.array_equal(a["PartType0"][dataset][()], b["PartType0"][dataset][()]), dataset
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_self_gravity_outside_3d_is_one_line(dim, tmp_path):
+    proc = cli("run", "configs/collapse.yaml", "--set", f"dim={dim}", "--set",
+               "effects=[pressure, self_gravity]", "--set", f"output.dir={tmp_path}/out")
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 2
+    assert err.strip().count("\n") == 0 and "self_gravity is 3D only" in err, err
+    assert not (tmp_path / "out").exists()
+
+
+def test_self_gravity_in_a_periodic_box_is_refused():
+    with pytest.raises(sphsim.ConfigError, match="open box"):
+        sphsim.load_scene("sedov", {"effects": ["pressure", "self_gravity", "energy"]})
+
+
+def test_the_star_scenes_refuse_other_dimensions_and_gases():
+    with pytest.raises(sphsim.ConfigError, match="n = 1 polytrope"):
+        derive(sphsim.load_scene("polytrope", {"eos.n": 1.5}))
+    with pytest.raises(sphsim.ConfigError, match="add it to effects"):
+        derive(sphsim.load_scene("polytrope", {"effects": ["pressure", "damping"]}))
