@@ -66,7 +66,7 @@ def copy_with(tmp_path, module, line):
 def test_the_layer_contracts_are_kept():
     code, output = lint(ROOT)
     assert code == 0, output
-    assert "0 broken" in output and "4 kept" in output, output
+    assert "0 broken" in output and "5 kept" in output, output
 
 
 def test_an_upward_import_breaks_the_layers(tmp_path):
@@ -78,6 +78,11 @@ def test_an_upward_import_breaks_the_layers(tmp_path):
 def test_kernels_importing_physics_breaks_the_seams(tmp_path):
     code, output = lint(copy_with(tmp_path, "engine/kernels/cubic.py", "import sphsim.engine.physics.pressure"))
     assert code == 1 and "know nothing of physics" in output, output
+
+
+def test_gravity_importing_a_physics_term_breaks_its_contract(tmp_path):
+    code, output = lint(copy_with(tmp_path, "engine/gravity/walk.py", "import sphsim.engine.physics.self_gravity"))
+    assert code == 1 and "Self-gravity reads the kernels" in output and "BROKEN" in output, output
 
 
 def test_no_import_circles():

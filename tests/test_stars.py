@@ -52,7 +52,8 @@ def test_short_run_conserves_momentum_to_round_off_and_energy(tmp_path):
     rows = np.genfromtxt(tmp_path / "run" / "diagnostics.csv", delimiter=",", names=True)
     total = rows["total_energy"]
     assert np.abs(rows["potential_energy"]).min() > 0.5   # the potential is in the diagnostics
-    assert np.abs(total - total[0]).max() < 2e-3 * abs(total[0])
+    # 0.09% here; without variable h's softening correction 0.34% (and 4.4% by t = 1)
+    assert np.abs(total - total[0]).max() < 1.5e-3 * abs(total[0])
 
 
 def test_a_resumed_self_gravity_run_is_bitwise_the_uninterrupted_one(tmp_path):
@@ -80,7 +81,7 @@ def test_self_gravity_outside_3d_is_one_line(dim, tmp_path):
 
 def test_self_gravity_in_a_periodic_box_is_refused():
     with pytest.raises(sphsim.ConfigError, match="open box"):
-        sphsim.load_scene("sedov", {"effects": ["pressure", "self_gravity", "energy"]})
+        derive(sphsim.load_scene("sedov", {"effects": ["pressure", "self_gravity", "energy"]}))
 
 
 def test_the_star_scenes_refuse_other_dimensions_and_gases():

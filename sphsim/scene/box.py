@@ -32,6 +32,9 @@ def resolved_box(scene):
     lo, hi, axes = scene_box(scene)
     if not axes:
         return None
+    if "self_gravity" in scene.effects:   # the tree has no periodic images (Ewald sums): refused
+        raise ConfigError(f"effects: self_gravity needs an open box (no periodic images); this scene wraps "
+                          f"along {', '.join(axes)} (set box.periodic: [] to open it)")
     d = scene.dim
     for name in axes:
         if AXES.index(name) >= d:

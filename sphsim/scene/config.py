@@ -199,16 +199,11 @@ def _check_consistency(scene):
 
 
 def _check_self_gravity(scene):
-    """Self-gravity is the 3D Newtonian field of an open box (no periodic images, no 1D/2D
-    potential, whose log or linear growth is another physics)."""
-    from sphsim.scene.box import scene_box
-
+    """Self-gravity is the 3D Newtonian field (the 1D/2D potential, growing linearly or as a log,
+    is another physics); of an open box (sphsim.scene.box refuses a periodic one)."""
     if scene.dim != 3:
         raise ConfigError(f"effects: self_gravity is 3D only (got dim: {scene.dim}); "
                           "in 1D and 2D use toy_gravity or mutual_gravity")
-    if scene_box(scene)[2]:
-        raise ConfigError("effects: self_gravity needs an open box (no periodic images); "
-                          f"this scene wraps along {', '.join(scene_box(scene)[2])}")
 
 
 def _check_steps(time):
