@@ -104,7 +104,7 @@ def test_tree_approaches_the_direct_sum_as_the_opening_angle_closes():
         medians.append(np.median(err))
         np.testing.assert_allclose(out.dphi, exact.dphi, rtol=1e-12, atol=1e-14)   # near pairs: always direct
     assert all(a > 1.5 * b for a, b in zip(medians, medians[1:])), medians
-    assert medians[2] < 1e-3   # the default 0.5
+    assert medians[3] < 5e-4   # a random sphere; the polytrope's figures: benchmarks/gravity.py
 
 
 def test_uniform_sphere_potential_energy_is_minus_three_fifths():

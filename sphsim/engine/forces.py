@@ -134,4 +134,4 @@ def _gravity_field(scene):
     from sphsim.engine.gravity import Field
 
     cfg = scene.gravity
-    return Field(scene.kernel.kind, cfg.G, cfg.opening_angle, cfg.method)
+    return Field(scene.kernel.kind, cfg.G, cfg.opening_angle, cfg.method, cfg.multipole)

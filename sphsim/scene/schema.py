@@ -210,10 +210,11 @@ class ConductivityConfig:
 class GravityConfig:
     """Self-gravity (the self_gravity effect; sphsim.engine.gravity): Newton's G, the tree's
     opening angle (a node of opening radius b_max acts as its multipoles where b_max < theta d),
-    and the method: a tree walk, or the O(N^2) direct sum."""
+    the method (a tree walk, or the O(N^2) direct sum) and the multipoles a node carries."""
     G: float = option(1.0, as_float, positive)
     opening_angle: float = option(0.5, as_float, lambda t: None if 0 < t <= 1.5 else "must be in (0, 1.5]")
     method: str = option("tree", as_str, one_of("tree", "direct"))
+    multipole: str = option("quadrupole", as_str, one_of("quadrupole", "monopole"))   # what an accepted node carries
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,8 @@ class Field:
     so the sums depend on the particles, not on the order they came in: a resumed run gets the
     same bits); "direct" sums every pair in the order given."""
 
-    def __init__(self, kernel_name, G, opening_angle, method="tree", leaf_size=LEAF_SIZE):
+    def __init__(self, kernel_name, G, opening_angle, method="tree", multipole="quadrupole", leaf_size=LEAF_SIZE):
+        self.quadrupole = multipole == "quadrupole"
         self.soft = softening_tables(kernel_name)
         self.kernel = kernels.kernel_function(kernel_name, 3)
         self.sigma = kernels.kernel_module(kernel_name).SIGMA[2]
@@ -57,7 +58,7 @@ class Field:
             direct_field(xt, mt, ht, self.soft, acc, phi, dphi)
         else:
             tree_field(tree.child, tree.start, tree.end, tree.leaves, *mom, xt, mt, ht, self.soft, self.theta,
-                       2 * tree.depth + 4, acc, phi, dphi)
+                       self.quadrupole, 2 * tree.depth + 4, acc, phi, dphi)
         acc *= self.G
         phi *= self.G
         dphi *= self.G

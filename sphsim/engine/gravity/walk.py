@@ -4,14 +4,19 @@ Each leaf of the kd-tree is a group: one walk from the root decides, node by nod
 group's particles at once (Barnes & Hut 1986 with groups, as GADGET-2 and Phantom walk them):
 
 - a node whose box stays beyond every pair's softening (box gap >= S max(h_group, h_node))
-  and whose opening radius b_max is below theta times the distance from its centre of mass to
-  the group's box is *accepted*: its monopole and quadrupole act on each particle of the group;
-- a leaf that is not accepted acts particle by particle, kernel-softened (softening.py);
+  and that passes the opening test b_node + b_group < theta |X_node - X_group| (b: the largest
+  distance from a node's centre of mass to its box's corners) is *accepted*: its monopole and
+  quadrupole field, with the field's gradient and second derivatives, is summed at the group's
+  centre of mass, and each particle takes the Taylor series from there (Phantom's scheme, Price
+  et al. 2018): one evaluation per node and group instead of one per node and particle;
+- a leaf that is not accepted is tested again for each particle of the group (its own distance
+  to the leaf's box and centre of mass): accepted there, it acts as its multipoles on that
+  particle, else particle by particle, kernel-softened within the supports (softening.py);
 - any other node is opened (its children pushed, the first on top).
 
 The criterion is geometric with b_max (Salmon & Warren 1994: a node whose centre of mass sits
-near a corner is opened sooner than a box-size rule would) and measured from the group's box,
-so it holds for every particle of the group. Each group writes only its own particles, in the
+near a corner is opened sooner than a box-size rule would), and symmetric in node and group
+(Dehnen 2002), so it bounds the Taylor series' error as well as the multipoles'. Each group writes only its own particles, in the
 order its walk visits nodes: the sums are the same for any number of threads.
 
 Per particle the walk gives the acceleration, the potential (per unit mass, negative) and
@@ -27,20 +32,27 @@ from sphsim.engine.jit import jit
 
 @jit(parallel=True)
 def tree_field(child, start, end, leaves, mass, com, quad, lo, hi, hmax, bmax, x, m, h, soft, theta,
-               stack_size, acc, phi, dphi):
-    """acc (3, N), phi (N,), dphi (N,) of particles in tree order, per unit G."""
+               quadrupole, stack_size, acc, phi, dphi):
+    """acc (3, N), phi (N,), dphi (N,) of particles in tree order, per unit G; accepted nodes act
+    as monopole and quadrupole, or (quadrupole False) as their monopole alone."""
     for g in prange(leaves.shape[0]):
         _group(leaves[g], child, start, end, mass, com, quad, lo, hi, hmax, bmax, x, m, h, soft, theta,
-               stack_size, acc, phi, dphi)
+               quadrupole, stack_size, acc, phi, dphi)
 
 
 @jit
 def _group(leaf, child, start, end, mass, com, quad, lo, hi, hmax, bmax, x, m, h, soft, theta,
-           stack_size, acc, phi, dphi):
+           quadrupole, stack_size, acc, phi, dphi):
     s, e = start[leaf], end[leaf]
     for p in range(s, e):
         acc[0, p] = acc[1, p] = acc[2, p] = 0.0
         phi[p] = dphi[p] = 0.0
+    # the far field about the group's centre of mass c: its value, gradient and second
+    # derivatives there (Taylor, as Phantom's leaves), summed over the accepted nodes
+    field = np.zeros(3)
+    grad = np.zeros((3, 3))
+    curv = np.zeros((3, 3, 3))
+    pot = np.zeros(1)
     stack = np.empty(stack_size, dtype=np.int64)
     stack[0] = 0
     top = 1
@@ -48,16 +60,112 @@ def _group(leaf, child, start, end, mass, com, quad, lo, hi, hmax, bmax, x, m, h
         top -= 1
         k = stack[top]
         reach = soft.support * max(hmax[leaf], hmax[k])
-        if _gap2(lo, hi, leaf, k) >= reach * reach and bmax[k] * bmax[k] < theta * theta * _dist2(com, lo, hi, k, leaf):
-            for p in range(s, e):
-                _multipole(p, k, mass, com, quad, x, acc, phi)
+        if _gap2(lo, hi, leaf, k) >= reach * reach and _opens_not(com, bmax, k, leaf, theta):
+            _expand(k, leaf, mass, com, quad, quadrupole, field, grad, curv, pot)
         elif child[k] < 0:
-            for p in range(s, e):
-                _direct(p, start[k], end[k], x, m, h, soft, acc, phi, dphi)
+            for p in range(s, e):   # the group's test failed: each particle's own, else pair by pair
+                if _accepts(p, k, com, lo, hi, hmax, bmax, x, h, soft.support, theta):
+                    _multipole(p, k, mass, com, quad, quadrupole, x, acc, phi)
+                else:
+                    _direct(p, start[k], end[k], x, m, h, soft, acc, phi, dphi)
         else:
             stack[top] = child[k] + 1
             stack[top + 1] = child[k]
             top += 2
+    for p in range(s, e):
+        _taylor(p, leaf, com, x, field, grad, curv, pot[0], acc, phi)
+
+
+@jit
+def _opens_not(com, bmax, k, g, theta):
+    """Node k may act on group g through the expansion: b_k + b_g < theta |X_k - X_g| (the
+    symmetric criterion of Dehnen 2002, which bounds both the multipoles' and the Taylor
+    series' truncation)."""
+    d2 = 0.0
+    for a in range(3):
+        d = com[k, a] - com[g, a]
+        d2 += d * d
+    b = bmax[k] + bmax[g]
+    return b * b < theta * theta * d2
+
+
+@jit
+def _expand(k, g, mass, com, quad, quadrupole, field, grad, curv, pot):
+    """Adds node k's field at the group's centre c: the acceleration (monopole and quadrupole),
+    its gradient and second derivatives (monopole), and the potential."""
+    r = np.empty(3)
+    for a in range(3):
+        r[a] = com[g, a] - com[k, a]
+    r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    inv = 1.0 / np.sqrt(r2)
+    inv2 = inv * inv
+    inv3 = inv * inv2
+    inv5 = inv3 * inv2
+    inv7 = inv5 * inv2
+    M = mass[k]
+    pot[0] -= M * inv
+    for i in range(3):
+        field[i] -= M * inv3 * r[i]
+        for j in range(3):
+            grad[i, j] += 3.0 * M * inv5 * r[i] * r[j] - (M * inv3 if i == j else 0.0)
+            for l in range(3):
+                t = 0.0
+                if i == j:
+                    t += r[l]
+                if i == l:
+                    t += r[j]
+                if j == l:
+                    t += r[i]
+                curv[i, j, l] += 3.0 * M * (t * inv5 - 5.0 * r[i] * r[j] * r[l] * inv7)
+    if quadrupole:
+        q = quad[k]
+        qx = q[0] * r[0] + q[3] * r[1] + q[4] * r[2]
+        qy = q[3] * r[0] + q[1] * r[1] + q[5] * r[2]
+        qz = q[4] * r[0] + q[5] * r[1] + q[2] * r[2]
+        rqr = r[0] * qx + r[1] * qy + r[2] * qz
+        radial = -2.5 * rqr * inv7
+        field[0] += radial * r[0] + qx * inv5
+        field[1] += radial * r[1] + qy * inv5
+        field[2] += radial * r[2] + qz * inv5
+        pot[0] -= 0.5 * rqr * inv5
+
+
+@jit
+def _taylor(p, g, com, x, field, grad, curv, pot, acc, phi):
+    """The expansion at particle p: a = F + D d + (1/2) D2 d d, phi = phi_c - F.d - (1/2) d.D.d,
+    d = x_p - c."""
+    d = np.empty(3)
+    for a in range(3):
+        d[a] = x[a, p] - com[g, a]
+    for i in range(3):
+        a_i = field[i]
+        for j in range(3):
+            a_i += grad[i, j] * d[j]
+            for l in range(3):
+                a_i += 0.5 * curv[i, j, l] * d[j] * d[l]
+        acc[i, p] += a_i
+    lin = 0.0
+    quad_form = 0.0
+    for i in range(3):
+        lin += field[i] * d[i]
+        for j in range(3):
+            quad_form += d[i] * grad[i, j] * d[j]
+    phi[p] += pot - lin - 0.5 * quad_form
+
+
+@jit
+def _accepts(p, k, com, lo, hi, hmax, bmax, x, h, support, theta):
+    """The group test for particle p alone: node k beyond p's and k's supports and within the
+    opening angle seen from p."""
+    gap2 = 0.0
+    d2 = 0.0
+    for a in range(3):
+        gap = max(lo[k, a] - x[a, p], x[a, p] - hi[k, a], 0.0)
+        gap2 += gap * gap
+        d = x[a, p] - com[k, a]
+        d2 += d * d
+    reach = support * max(h[p], hmax[k])
+    return gap2 >= reach * reach and bmax[k] * bmax[k] < theta * theta * d2
 
 
 @jit
@@ -81,7 +189,7 @@ def _dist2(com, lo, hi, k, g):
 
 
 @jit
-def _multipole(p, k, mass, com, quad, x, acc, phi):
+def _multipole(p, k, mass, com, quad, quadrupole, x, acc, phi):
     """Node k's monopole and quadrupole at particle p (per unit G): phi = -M/r - (r.Q.r)/(2 r^5),
     a = -M r/r^3 + Q r/r^5 - (5/2)(r.Q.r) r/r^7, r = x_p - X_k."""
     rx, ry, rz = x[0, p] - com[k, 0], x[1, p] - com[k, 1], x[2, p] - com[k, 2]
@@ -89,6 +197,12 @@ def _multipole(p, k, mass, com, quad, x, acc, phi):
     inv = 1.0 / np.sqrt(r2)
     inv2 = inv * inv
     inv3 = inv * inv2
+    if not quadrupole:
+        acc[0, p] -= mass[k] * inv3 * rx
+        acc[1, p] -= mass[k] * inv3 * ry
+        acc[2, p] -= mass[k] * inv3 * rz
+        phi[p] -= mass[k] * inv
+        return
     inv5 = inv3 * inv2
     q = quad[k]
     qx = q[0] * rx + q[3] * ry + q[4] * rz
@@ -104,7 +218,7 @@ def _multipole(p, k, mass, com, quad, x, acc, phi):
 
 @jit
 def _direct(p, s, e, x, m, h, soft, acc, phi, dphi):
-    """Particles s..e-1 on particle p, kernel-softened (p itself left out)."""
+    """Particles s..e-1 on particle p, kernel-softened within the supports (p itself left out)."""
     ax = ay = az = pot = dh = 0.0
     hp = h[p]
     for j in range(s, e):
@@ -113,14 +227,19 @@ def _direct(p, s, e, x, m, h, soft, acc, phi, dphi):
         dx, dy, dz = x[0, p] - x[0, j], x[1, p] - x[1, j], x[2, p] - x[2, j]
         r2 = dx * dx + dy * dy + dz * dz
         r = np.sqrt(r2)
-        f = -m[j] * 0.5 * (one_force(soft, r, r2, hp) + one_force(soft, r, r2, h[j]))
+        reach = soft.support * max(hp, h[j])
+        if r2 >= reach * reach:   # beyond both supports: Newton's, without the tables
+            f = -m[j] / (r2 * r)
+            pot -= m[j] / r
+        else:
+            f = -m[j] * 0.5 * (one_force(soft, r, r2, hp) + one_force(soft, r, r2, h[j]))
+            pot += m[j] * 0.5 * (one_potential(soft, r, hp) + one_potential(soft, r, h[j]))
+            q = r / hp
+            if q < soft.support:
+                dh += m[j] * lookup(soft.dh, soft.step, q) / (hp * hp)
         ax += f * dx
         ay += f * dy
         az += f * dz
-        pot += m[j] * 0.5 * (one_potential(soft, r, hp) + one_potential(soft, r, h[j]))
-        q = r / hp
-        if q < soft.support:
-            dh += m[j] * lookup(soft.dh, soft.step, q) / (hp * hp)
     acc[0, p] += ax
     acc[1, p] += ay
     acc[2, p] += az
