@@ -227,7 +227,7 @@ def test_the_stored_parameters_give_back_the_scene(config, extra):
     from sphsim.scene.load import scene_from_parameters
     from sphsim.scene.load import resolved_parameters
 
-    if extra and config in ("collide", "sod", "polytrope", "evrard"):
+    if extra and config in ("collide", "sod", "polytrope", "evrard", "collide_self_gravity"):
         extra = {"kernel.h": 0.05}
     scene = sphsim.load_scene(config, extra)
     stored = resolved_parameters(scene)

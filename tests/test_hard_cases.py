@@ -166,6 +166,7 @@ SCENES = {
     "sedov.yaml": ["particles.per_side=10", "time.t_end=0.005", "output.every=0.005"],
     "noh.yaml": ["particles.per_side=24", "time.t_end=0.05", "output.every=0.025"],
     "noh_3d.yaml": ["particles.per_side=10", "time.t_end=0.05", "output.every=0.025"],
+    "collide_self_gravity.yaml": ["star1.n=200", "star2.n=150", "collision.relax_time=0.2", "time.t_end=0.1"],
     "polytrope.yaml": ["particles.n=600", "time.t_end=0.1", "output.every=0.05"],
     "evrard.yaml": ["particles.n=600", "time.t_end=0.1", "output.every=0.05"],
 }

@@ -89,3 +89,22 @@ def test_the_star_scenes_refuse_other_dimensions_and_gases():
         derive(sphsim.load_scene("polytrope", {"eos.n": 1.5}))
     with pytest.raises(sphsim.ConfigError, match="add it to effects"):
         derive(sphsim.load_scene("polytrope", {"effects": ["pressure", "damping"]}))
+
+
+def test_collide_with_self_gravity_conserves_momentum_and_energy(tmp_path):
+    """`sphsim collide --gravity self` as a user runs it, with the direct sum: momentum to round-off
+    (the tree's is measured in the docs), the total energy through the impact."""
+    proc = cli("collide", "--gravity", "self", "--n1", "300", "--n2", "200", "--t-end", "1.2", "--no-movie",
+               "--no-plot", "--set", "collision.relax_time=1", "--set", "gravity.method=direct",
+               "-o", tmp_path / "run")
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 0, err
+    rows = np.genfromtxt(tmp_path / "run" / "diagnostics.csv", delimiter=",", names=True)
+    snap = sphsim.read_snapshot(sorted((tmp_path / "run").glob("snapshot_*.h5"))[-1])
+    d = snap.data
+    scale = (d["m"] * np.abs(d["v"]).sum(axis=0)).sum()
+    assert np.abs((d["m"] * d["v"]).sum(axis=1)).max() < 1e-13 * scale
+    assert rows["internal_energy"][-1] > 1.2 * rows["internal_energy"][0]   # the impact heated the gas
+    total = rows["total_energy"]
+    assert np.abs(total - total[0]).max() < 2e-3 * abs(total[0])
+    assert snap.parameters["effects"] == ["pressure", "self_gravity", "viscosity", "energy", "variable_h"]

@@ -64,11 +64,17 @@ def run(config, overrides, output, threads, overwrite, no_plot, resume_dir, movi
 @click.option("--t-end", type=NumberArg(), help="End time (time.t_end).")
 @click.option("--from", "relaxed_from", type=PathArg("folder"),
               help="A previous collide run folder: reuse its relaxed stars instead of relaxing again.")
+@click.option("--gravity", type=click.Choice(["toy", "self"]), default="toy", show_default=True,
+              help="toy: the lecture's toy stars (configs/collide.yaml); self: n = 1 polytropes under "
+                   "their own gravity, 3D (configs/collide_self_gravity.yaml).")
 @run_options
 @click.option("--no-movie", is_flag=True, help="Skip the movie.")
-def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, relaxed_from,
+def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, relaxed_from, gravity,
             overrides, output, threads, overwrite, no_plot, resume_dir, no_movie):
-    """Two toy stars collide (the lecture's Simulation 2; defaults in configs/collide.yaml)."""
+    """Two stars collide: toy stars, or with --gravity self polytropes under their own gravity.
+
+    The toy stars are the lecture's Simulation 2 (defaults in configs/collide.yaml); --gravity self
+    takes configs/collide_self_gravity.yaml (3D)."""
     shortcuts = {"star1.n": n1, "star2.n": n2, "star1.mass": m1, "star2.mass": m2,
                  "star1.radius": r1, "star2.radius": r2, "collision.separation": separation,
                  "collision.speed": speed, "collision.impact_parameter": impact_parameter,
@@ -82,7 +88,8 @@ def collide(n1, n2, m1, m2, r1, r2, separation, speed, impact_parameter, t_end, 
             if not (folder / name).is_file():
                 raise InputError(f"--from: {folder} has no {name} (give the folder of a collide run)")
             sets.append((f"star{n}.relaxed", str(folder / name)))   # a path: literal, not YAML
-    _run_scene(bundled_config("collide.yaml"), sets + list(overrides), output, threads, overwrite,
+    config = "collide_self_gravity.yaml" if gravity == "self" else "collide.yaml"
+    _run_scene(bundled_config(config), sets + list(overrides), output, threads, overwrite,
                no_plot, not no_movie, resume_dir)
 
 

@@ -43,7 +43,13 @@ def mean_spacing(scene):
     return s1.radius * (UNIT_BALL_VOLUME[d - 1] / (s1.n + s2.n)) ** (1.0 / d)
 
 
+def self_gravitating(scene):
+    return "self_gravity" in scene.effects
+
+
 def derive(scene):
+    if self_gravitating(scene):
+        return _derive_self_gravitating(scene)
     s1, s2, eos, d = scene.star1, scene.star2, scene.eos, scene.dim
     lam = scene.toy_gravity.lam
     if lam == AUTO:
@@ -61,11 +67,46 @@ def derive(scene):
                                          radius=toy_star_radius(mass, lam, eos.k, eos.n, d), extra=extra))
 
 
+def _derive_self_gravitating(scene):
+    from sphsim.analysis.self_gravity import polytrope_radius
+
+    s1, s2 = scene.star1, scene.star2
+    if scene.eos.n != 1.0:
+        raise ConfigError(f"eos.n: stars under self_gravity are n = 1 polytropes (got {scene.eos.n:g})")
+    h = fixed_h_or(scene, lambda: scene.kernel.h_factor * auto_smoothing_length(
+        s1.radius, s1.n + s2.n, 3, scene.kernel.kind))
+    radius = polytrope_radius(scene.eos.k, scene.gravity.G)
+    extra = {f"{name}.particle_mass": spec.mass / spec.n for name, spec in (("star1", s1), ("star2", s2))}
+    return with_smoothing(scene, Derived(lam=0.0, h=float(h), mass=s1.mass + s2.mass, radius=radius,
+                                         extra={**extra, "exact.radius": radius}))
+
+
 def relaxation_scene(scene, spec, h):
     """The damped single-star scene that relaxes one star of the collision."""
     c = scene.collision
+    if self_gravitating(scene):
+        return _polytrope_relaxation(scene, spec, h)
     return toy_star.relaxation_scene(scene, derive(scene), spec.n, spec.seed, spec.mass, spec.radius,
                                      h, c.relax_nu, c.relax_time, cfl=scene.time.cfl)
+
+
+def _polytrope_relaxation(scene, spec, h):
+    """An n = 1 polytrope of spec's particles, mass and (start) radius, relaxed with damping
+    under the collision's gravity section."""
+    from dataclasses import asdict
+
+    from sphsim.engine.physics import smoothing_sections
+    from sphsim.scene.config import scene_from_dict
+
+    c = scene.collision
+    smoothing_effects, smoothing = smoothing_sections(scene, derive(scene))
+    return scene_from_dict({
+        "scene": "polytrope", "dim": 3, "effects": ["pressure", "self_gravity", "damping"] + smoothing_effects,
+        "particles": {"n": spec.n}, "star": {"mass": spec.mass, "radius": spec.radius},
+        "eos": {"kind": "polytropic", "k": scene.eos.k, "n": 1.0}, "gravity": asdict(scene.gravity),
+        "damping": {"nu": c.relax_nu}, "kernel": {"kind": scene.kernel.kind, "h": h},
+        "time": {"t_end": c.relax_time, "dt": "auto", "cfl": scene.time.cfl},
+        "output": {"every": c.relax_time}, **smoothing})
 
 
 def relaxed_star(scene, name, h, relax):

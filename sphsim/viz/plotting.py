@@ -30,7 +30,7 @@ def plot_snapshot(snapshot, scatter=False):
         return hard_cases.figure(snapshot)
     from sphsim.viz import stars
 
-    if snapshot.parameters.get("scene") in stars.SCENES:
+    if stars.is_star_under_self_gravity(snapshot.parameters):
         return stars.figure(snapshot)
     return _star_figure(snapshot, scatter)
 

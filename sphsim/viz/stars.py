@@ -9,16 +9,26 @@ from sphsim.viz._figure import subplots
 SCENES = ("polytrope", "evrard")
 
 
+def is_star_under_self_gravity(parameters):
+    """The polytrope, the Evrard cloud, or a collision of stars under self_gravity."""
+    effects = parameters.get("effects")
+    return parameters.get("scene") in SCENES or (
+        parameters.get("scene") == "collision" and isinstance(effects, list) and "self_gravity" in effects)
+
+
 def profile(snapshot):
     """(r from the centre of mass, rho, r grid, reference rho, its label)."""
     p, d = snapshot.parameters, snapshot.data
     x, m = d["x"], d["m"]
     centre = (m * x).sum(axis=1) / m.sum()
     r = np.sqrt(((x - centre[:, None]) ** 2).sum(axis=0))
-    mass, radius = float(p["exact.mass"]), float(p["exact.radius"])
+    mass, radius = float(p.get("exact.mass", m.sum())), float(p["exact.radius"])
     grid = np.linspace(1e-3 * radius, 1.05 * radius, 400)
     if p["scene"] == "polytrope":
         return r, d["rho"], grid, exact.polytrope_density(grid, mass, radius), "Lane-Emden n = 1"
+    if p["scene"] == "collision":   # the merged pair against the cold star of their whole mass
+        return (r, d["rho"], grid, exact.polytrope_density(grid, float(m.sum()), radius),
+                "cold n = 1 polytrope of the total mass")
     return r, d["rho"], grid, exact.evrard_density(grid, mass, radius), "start: M / (2 pi R^2 r)"
 
 
