@@ -85,3 +85,11 @@ def _renamed(fn, suffix):
 def jit_term(fn):
     """numba.njit for kernels and terms: inlined into cached drivers, no cache of its own."""
     return _decorator(fn, cache=False)
+
+
+def jit_inline(fn):
+    """jit_term inlined by numba itself (inline='always') into every caller: for small functions
+    called in a hot loop with many array arguments, where a call passes each array as some
+    seven values and LLVM would not inline it (measured in the gravity walk: 220 ns a call
+    against 46 ns of arithmetic)."""
+    return _decorator(fn, cache=False, inline="always")

@@ -13,7 +13,7 @@ within the kernel's support: the tree's leaves near each group, walked as the fi
 import numpy as np
 from numba import prange
 
-from sphsim.engine.jit import jit
+from sphsim.engine.jit import jit, jit_inline
 
 
 def zeta_over_omega(h, rho, omega, dphi):
@@ -52,7 +52,7 @@ def _group(leaf, child, start, end, lo, hi, hmax, x, m, h, z, w_dwq, sigma, supp
             _pairs(p, start[k], end[k], x, m, h, z, w_dwq, sigma, support, acc)
 
 
-@jit
+@jit_inline
 def _pairs(p, s, e, x, m, h, z, w_dwq, sigma, support, acc):
     ax = ay = az = 0.0
     hp = h[p]

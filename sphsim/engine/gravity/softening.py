@@ -34,6 +34,7 @@ class Softening(NamedTuple):
     force: np.ndarray   # F at q = k step, k = 0 .. TABLE_SIZE
     potential: np.ndarray   # P
     dh: np.ndarray      # D
+    table: np.ndarray   # (TABLE_SIZE + 2, 3): F, P, D side by side (one index, one cache line per read)
 
 
 def softening_tables(kernel_name):
@@ -42,7 +43,11 @@ def softening_tables(kernel_name):
     w_dwq = kernels.kernel_function(kernel_name, 3)
     support = float(module.SUPPORT)
     force, potential, dh = _tables(w_dwq, module.SIGMA[2], support, TABLE_SIZE, FINE)
-    return Softening(support=support, step=support / TABLE_SIZE, force=force, potential=potential, dh=dh)
+    table = np.zeros((TABLE_SIZE + 2, 3))   # a spare last row: q just below S reads k + 1 safely
+    table[:-1, 0], table[:-1, 1], table[:-1, 2] = force, potential, dh
+    table[-1] = table[-2]
+    return Softening(support=support, step=support / TABLE_SIZE, force=force, potential=potential, dh=dh,
+                     table=table)
 
 
 @jit
@@ -103,6 +108,17 @@ def lookup(table, step, q):
     k = int(t)
     frac = t - k
     return table[k] + frac * (table[k + 1] - table[k])
+
+
+@jit_term
+def softened(soft, q):
+    """(F, P, D) at q < S, linear between the table's points."""
+    t = q * (1.0 / soft.step)
+    k = int(t)
+    frac = t - k
+    row, nxt = soft.table[k], soft.table[k + 1]
+    return (row[0] + frac * (nxt[0] - row[0]), row[1] + frac * (nxt[1] - row[1]),
+            row[2] + frac * (nxt[2] - row[2]))
 
 
 @jit_term

@@ -26,8 +26,8 @@ correction, sphsim.engine.gravity.correction).
 import numpy as np
 from numba import prange
 
-from sphsim.engine.gravity.softening import lookup, one_force, one_potential
-from sphsim.engine.jit import jit
+from sphsim.engine.gravity.softening import softened
+from sphsim.engine.jit import jit, jit_inline
 
 
 @jit(parallel=True)
@@ -50,8 +50,8 @@ def _group(leaf, child, start, end, mass, com, quad, lo, hi, hmax, bmax, x, m, h
     # the far field about the group's centre of mass c: its value, gradient and second
     # derivatives there (Taylor, as Phantom's leaves), summed over the accepted nodes
     field = np.zeros(3)
-    grad = np.zeros((3, 3))
-    curv = np.zeros((3, 3, 3))
+    grad = np.zeros(6)
+    curv = np.zeros(10)
     pot = np.zeros(1)
     stack = np.empty(stack_size, dtype=np.int64)
     stack[0] = 0
@@ -76,7 +76,7 @@ def _group(leaf, child, start, end, mass, com, quad, lo, hi, hmax, bmax, x, m, h
         _taylor(p, leaf, com, x, field, grad, curv, pot[0], acc, phi)
 
 
-@jit
+@jit_inline
 def _opens_not(com, bmax, k, g, theta):
     """Node k may act on group g through the expansion: b_k + b_g < theta |X_k - X_g| (the
     symmetric criterion of Dehnen 2002, which bounds both the multipoles' and the Taylor
@@ -89,71 +89,75 @@ def _opens_not(com, bmax, k, g, theta):
     return b * b < theta * theta * d2
 
 
-@jit
+@jit_inline
 def _expand(k, g, mass, com, quad, quadrupole, field, grad, curv, pot):
     """Adds node k's field at the group's centre c: the acceleration (monopole and quadrupole),
-    its gradient and second derivatives (monopole), and the potential."""
-    r = np.empty(3)
-    for a in range(3):
-        r[a] = com[g, a] - com[k, a]
-    r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    its gradient D_ij = M (3 r_i r_j / r^5 - delta_ij / r^3) and second derivatives
+    C_ijl = 3M (delta_ij r_l + delta_il r_j + delta_jl r_i) / r^5 - 15 M r_i r_j r_l / r^7
+    (monopole; symmetric, so 6 and 10 numbers), and the potential. r = c - X_k."""
+    x, y, z = com[g, 0] - com[k, 0], com[g, 1] - com[k, 1], com[g, 2] - com[k, 2]
+    r2 = x * x + y * y + z * z
     inv = 1.0 / np.sqrt(r2)
     inv2 = inv * inv
     inv3 = inv * inv2
     inv5 = inv3 * inv2
-    inv7 = inv5 * inv2
     M = mass[k]
+    m3 = M * inv3
+    a = 3.0 * M * inv5
+    b = 5.0 * a * inv2
     pot[0] -= M * inv
-    for i in range(3):
-        field[i] -= M * inv3 * r[i]
-        for j in range(3):
-            grad[i, j] += 3.0 * M * inv5 * r[i] * r[j] - (M * inv3 if i == j else 0.0)
-            for l in range(3):
-                t = 0.0
-                if i == j:
-                    t += r[l]
-                if i == l:
-                    t += r[j]
-                if j == l:
-                    t += r[i]
-                curv[i, j, l] += 3.0 * M * (t * inv5 - 5.0 * r[i] * r[j] * r[l] * inv7)
+    field[0] -= m3 * x
+    field[1] -= m3 * y
+    field[2] -= m3 * z
+    grad[0] += a * x * x - m3   # xx, yy, zz, xy, xz, yz
+    grad[1] += a * y * y - m3
+    grad[2] += a * z * z - m3
+    grad[3] += a * x * y
+    grad[4] += a * x * z
+    grad[5] += a * y * z
+    bx, by, bz = b * x, b * y, b * z
+    curv[0] += (3.0 * a - bx * x) * x   # xxx, yyy, zzz, xxy, xxz, xyy, yyz, xzz, yzz, xyz
+    curv[1] += (3.0 * a - by * y) * y
+    curv[2] += (3.0 * a - bz * z) * z
+    curv[3] += (a - bx * x) * y
+    curv[4] += (a - bx * x) * z
+    curv[5] += (a - by * y) * x
+    curv[6] += (a - by * y) * z
+    curv[7] += (a - bz * z) * x
+    curv[8] += (a - bz * z) * y
+    curv[9] -= bx * y * z
     if quadrupole:
         q = quad[k]
-        qx = q[0] * r[0] + q[3] * r[1] + q[4] * r[2]
-        qy = q[3] * r[0] + q[1] * r[1] + q[5] * r[2]
-        qz = q[4] * r[0] + q[5] * r[1] + q[2] * r[2]
-        rqr = r[0] * qx + r[1] * qy + r[2] * qz
-        radial = -2.5 * rqr * inv7
-        field[0] += radial * r[0] + qx * inv5
-        field[1] += radial * r[1] + qy * inv5
-        field[2] += radial * r[2] + qz * inv5
+        qx = q[0] * x + q[3] * y + q[4] * z
+        qy = q[3] * x + q[1] * y + q[5] * z
+        qz = q[4] * x + q[5] * y + q[2] * z
+        rqr = x * qx + y * qy + z * qz
+        radial = -2.5 * rqr * inv5 * inv2
+        field[0] += radial * x + qx * inv5
+        field[1] += radial * y + qy * inv5
+        field[2] += radial * z + qz * inv5
         pot[0] -= 0.5 * rqr * inv5
 
 
-@jit
+@jit_inline
 def _taylor(p, g, com, x, field, grad, curv, pot, acc, phi):
-    """The expansion at particle p: a = F + D d + (1/2) D2 d d, phi = phi_c - F.d - (1/2) d.D.d,
+    """The expansion at particle p: a = F + D d + (1/2) C d d, phi = phi_c - F.d - (1/2) d.D.d,
     d = x_p - c."""
-    d = np.empty(3)
-    for a in range(3):
-        d[a] = x[a, p] - com[g, a]
-    for i in range(3):
-        a_i = field[i]
-        for j in range(3):
-            a_i += grad[i, j] * d[j]
-            for l in range(3):
-                a_i += 0.5 * curv[i, j, l] * d[j] * d[l]
-        acc[i, p] += a_i
-    lin = 0.0
-    quad_form = 0.0
-    for i in range(3):
-        lin += field[i] * d[i]
-        for j in range(3):
-            quad_form += d[i] * grad[i, j] * d[j]
-    phi[p] += pot - lin - 0.5 * quad_form
+    dx, dy, dz = x[0, p] - com[g, 0], x[1, p] - com[g, 1], x[2, p] - com[g, 2]
+    gx = grad[0] * dx + grad[3] * dy + grad[4] * dz
+    gy = grad[3] * dx + grad[1] * dy + grad[5] * dz
+    gz = grad[4] * dx + grad[5] * dy + grad[2] * dz
+    c = curv
+    cx = c[0] * dx * dx + c[5] * dy * dy + c[7] * dz * dz + 2.0 * (c[3] * dx * dy + c[4] * dx * dz + c[9] * dy * dz)
+    cy = c[3] * dx * dx + c[1] * dy * dy + c[8] * dz * dz + 2.0 * (c[5] * dx * dy + c[9] * dx * dz + c[6] * dy * dz)
+    cz = c[4] * dx * dx + c[6] * dy * dy + c[2] * dz * dz + 2.0 * (c[9] * dx * dy + c[7] * dx * dz + c[8] * dy * dz)
+    acc[0, p] += field[0] + gx + 0.5 * cx
+    acc[1, p] += field[1] + gy + 0.5 * cy
+    acc[2, p] += field[2] + gz + 0.5 * cz
+    phi[p] += pot - (field[0] * dx + field[1] * dy + field[2] * dz) - 0.5 * (gx * dx + gy * dy + gz * dz)
 
 
-@jit
+@jit_inline
 def _accepts(p, k, com, lo, hi, hmax, bmax, x, h, support, theta):
     """The group test for particle p alone: node k beyond p's and k's supports and within the
     opening angle seen from p."""
@@ -168,7 +172,7 @@ def _accepts(p, k, com, lo, hi, hmax, bmax, x, h, support, theta):
     return gap2 >= reach * reach and bmax[k] * bmax[k] < theta * theta * d2
 
 
-@jit
+@jit_inline
 def _gap2(lo, hi, g, k):
     """Squared distance between the boxes of nodes g and k (0 where they overlap)."""
     d2 = 0.0
@@ -178,7 +182,7 @@ def _gap2(lo, hi, g, k):
     return d2
 
 
-@jit
+@jit_inline
 def _dist2(com, lo, hi, k, g):
     """Squared distance from node k's centre of mass to the nearest point of node g's box."""
     d2 = 0.0
@@ -188,7 +192,7 @@ def _dist2(com, lo, hi, k, g):
     return d2
 
 
-@jit
+@jit_inline
 def _multipole(p, k, mass, com, quad, quadrupole, x, acc, phi):
     """Node k's monopole and quadrupole at particle p (per unit G): phi = -M/r - (r.Q.r)/(2 r^5),
     a = -M r/r^3 + Q r/r^5 - (5/2)(r.Q.r) r/r^7, r = x_p - X_k."""
@@ -216,30 +220,35 @@ def _multipole(p, k, mass, com, quad, quadrupole, x, acc, phi):
     phi[p] += -mass[k] * inv - 0.5 * rqr * inv5
 
 
-@jit
+@jit_inline
 def _direct(p, s, e, x, m, h, soft, acc, phi, dphi):
-    """Particles s..e-1 on particle p, kernel-softened within the supports (p itself left out)."""
+    """Particles s..e-1 on particle p, kernel-softened within the supports (p itself left out):
+    a_p = -sum m_j f_pj (x_p - x_j), f the mean of F(r/h_p)/h_p^3 and F(r/h_j)/h_j^3, each
+    1/r^3 beyond its support (Newton's for most pairs, without the tables)."""
     ax = ay = az = pot = dh = 0.0
     hp = h[p]
+    inv_hp = 1.0 / hp
     for j in range(s, e):
         if j == p:
             continue
         dx, dy, dz = x[0, p] - x[0, j], x[1, p] - x[1, j], x[2, p] - x[2, j]
         r2 = dx * dx + dy * dy + dz * dz
-        r = np.sqrt(r2)
+        inv_r = 1.0 / np.sqrt(r2)
         reach = soft.support * max(hp, h[j])
-        if r2 >= reach * reach:   # beyond both supports: Newton's, without the tables
-            f = -m[j] / (r2 * r)
-            pot -= m[j] / r
+        if r2 >= reach * reach:
+            f = m[j] * inv_r * inv_r * inv_r
+            pot -= m[j] * inv_r
         else:
-            f = -m[j] * 0.5 * (one_force(soft, r, r2, hp) + one_force(soft, r, r2, h[j]))
-            pot += m[j] * 0.5 * (one_potential(soft, r, hp) + one_potential(soft, r, h[j]))
-            q = r / hp
-            if q < soft.support:
-                dh += m[j] * lookup(soft.dh, soft.step, q) / (hp * hp)
-        ax += f * dx
-        ay += f * dy
-        az += f * dz
+            r = r2 * inv_r
+            fp, pp, dp = _softened_or_newton(soft, r * inv_hp, inv_hp, inv_r)
+            inv_hj = 1.0 / h[j]
+            fj, pj, _ = _softened_or_newton(soft, r * inv_hj, inv_hj, inv_r)
+            f = m[j] * 0.5 * (fp + fj)
+            pot -= m[j] * 0.5 * (pp + pj)
+            dh += m[j] * dp * inv_hp * inv_hp
+        ax -= f * dx
+        ay -= f * dy
+        az -= f * dz
     acc[0, p] += ax
     acc[1, p] += ay
     acc[2, p] += az
@@ -247,11 +256,28 @@ def _direct(p, s, e, x, m, h, soft, acc, phi, dphi):
     dphi[p] += dh
 
 
+@jit_inline
+def _softened_or_newton(soft, q, inv_h, inv_r):
+    """(F/h^3, P/h, D) of one side of a pair at q = r/h: the tables inside the support, Newton's
+    (1/r^3, 1/r, 0) beyond it."""
+    if q >= soft.support:
+        return inv_r * inv_r * inv_r, inv_r, 0.0
+    F, P, D = softened(soft, q)
+    return F * inv_h * inv_h * inv_h, P * inv_h, D
+
+
 @jit(parallel=True)
 def direct_field(x, m, h, soft, acc, phi, dphi):
     """The O(N^2) sum over every pair, softened as the walk's leaves are (per unit G)."""
     n = m.shape[0]
     for i in prange(n):
-        acc[0, i] = acc[1, i] = acc[2, i] = 0.0
-        phi[i] = dphi[i] = 0.0
-        _direct(i, 0, n, x, m, h, soft, acc, phi, dphi)
+        _direct_row(i, x, m, h, soft, acc, phi, dphi)
+
+
+@jit
+def _direct_row(i, x, m, h, soft, acc, phi, dphi):
+    """One particle's sum: a function of its own, so both twins of direct_field call the same
+    code (sphsim.engine.jit.Twins: inlined into each, the sums could round differently)."""
+    acc[0, i] = acc[1, i] = acc[2, i] = 0.0
+    phi[i] = dphi[i] = 0.0
+    _direct(i, 0, m.shape[0], x, m, h, soft, acc, phi, dphi)
