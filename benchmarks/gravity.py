@@ -8,7 +8,8 @@ Particles: the polytrope scene's start (configs/polytrope.yaml: n = 1, 3D, Wendl
 h solved by one hydro evaluation), a lattice stretched to the Lane-Emden profile. The reference
 is the direct sum at `--sample` particles drawn at random (all N sources each), in NumPy from
 the softening tables: an implementation apart from the walk's. Prints one JSON line per setting,
-then a table; --docs writes docs/gravity_cost.csv and docs/gravity_cost.png.
+then a table; --docs writes docs/gravity_cost.csv, docs/gravity_cost.png and
+docs/gravity_scaling.csv (the cost rows).
 """
 import argparse
 import csv
@@ -52,8 +53,8 @@ def reference(S, sample, soft, G=1.0, chunk=200):
         for hh in (h[idx, None], h[None, :]):
             q = r / hh
             inside = q < soft.support
-            f += 0.5 * np.where(inside, np.interp(np.minimum(q, soft.support), q_grid, soft.force) / hh**3,
-                                1.0 / np.maximum(r, 1e-300) ** 3)
+            newton = 1.0 / np.where(r > 0, r, 1.0) ** 3   # r = 0 (the particle itself) is zeroed below
+            f += 0.5 * np.where(inside, np.interp(np.minimum(q, soft.support), q_grid, soft.force) / hh**3, newton)
         f[r == 0] = 0.0
         out[:, lo:lo + chunk] = -G * (m[None, None, :] * f[None] * d).sum(axis=2)
     return out
@@ -169,6 +170,11 @@ def main():
             for r in rows:
                 writer.writerow({**r, "load": load["load_1min"]})
         figure(rows, ROOT / "docs" / "gravity_cost.png")
+        with open(ROOT / "docs" / "gravity_scaling.csv", "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=[*costs[0], "load"])
+            writer.writeheader()
+            for c in costs:
+                writer.writerow({**c, "load": load["load_1min"]})
 
 
 if __name__ == "__main__":

@@ -108,3 +108,24 @@ def test_collide_with_self_gravity_conserves_momentum_and_energy(tmp_path):
     total = rows["total_energy"]
     assert np.abs(total - total[0]).max() < 2e-3 * abs(total[0])
     assert snap.parameters["effects"] == ["pressure", "self_gravity", "viscosity", "energy", "variable_h"]
+
+
+def test_bound_mass_leaves_out_what_escapes():
+    """The remnant's bound mass (sphsim.verify.self_gravity): a cold ball keeps all but the
+    particle shot out at ten times the escape speed, and one moving slowly away stays bound."""
+    from types import SimpleNamespace
+
+    from sphsim.verify.self_gravity import bound_mass
+
+    rng = np.random.default_rng(0)
+    n = 400
+    d = rng.standard_normal((3, n))
+    x = d / np.linalg.norm(d, axis=0) * rng.random(n) ** (1 / 3)
+    v = np.zeros((3, n))
+    x[:, 0], x[:, 1] = (3.0, 0.0, 0.0), (-3.0, 0.0, 0.0)
+    v[0, 0], v[0, 1] = 10.0 * np.sqrt(2.0 / 3.0), -0.1 * np.sqrt(2.0 / 3.0)   # escape speed at r = 3: sqrt(2 G M / r)
+    m = np.full(n, 1.0 / n)
+    snap = SimpleNamespace(n=n, data={"x": x, "v": v, "m": m, "h": np.full(n, 0.1), "u": np.zeros(n),
+                                      "ids": np.arange(1, n + 1)},
+                           parameters={"kernel.kind": "cubic_spline", "gravity.G": 1.0, "gravity.opening_angle": 0.5})
+    assert bound_mass(snap) == pytest.approx(1.0 - 1.0 / n, rel=1e-12)

@@ -1,6 +1,7 @@
 """Stars under their own gravity against exact values: the n = 1 polytrope's relaxed density
-profile against Lane-Emden, and the Evrard collapse's energies (total conserved, the start's
-potential energy against -(2/3) G M^2 / R), each from its shipped config at a given N.
+profile against Lane-Emden, the Evrard collapse's energies (total conserved, the start's
+potential energy against -(2/3) G M^2 / R), and two polytropes colliding (energy, momentum, the
+mass bound to the remnant), each from its shipped config at a given N.
 """
 import csv
 import time
@@ -86,9 +87,57 @@ def energy_figure(path, series, n):
     save(fig, path, dpi=100)
 
 
+def bound_mass(snap, iterations=10):
+    """The mass bound to the remnant: particles with v^2/2 + u + phi < 0 in the frame of the bound
+    particles' centre of mass (phi by the direct sum, or the tree above 5000 particles), iterated
+    from the whole system's frame until the bound set stops changing."""
+    from sphsim.engine.gravity import Field
+
+    d, p = snap.data, snap.parameters
+    method = "direct" if snap.n <= 5000 else "tree"
+    field = Field(p["kernel.kind"], float(p["gravity.G"]), float(p["gravity.opening_angle"]), method)
+    phi = field(np.ascontiguousarray(d["x"]), d["m"], d["h"], d["ids"]).phi
+    bound = np.ones(snap.n, dtype=bool)
+    for _ in range(iterations):
+        v_cm = (d["m"][bound] * d["v"][:, bound]).sum(axis=1) / d["m"][bound].sum()
+        energy = 0.5 * ((d["v"] - v_cm[:, None]) ** 2).sum(axis=0) + d["u"] + phi
+        now = energy < 0
+        if np.array_equal(now, bound) or not now.any():
+            break
+        bound = now
+    return float(d["m"][bound].sum())
+
+
+def collision(n, out, t_end=None):
+    """configs/collide_self_gravity.yaml with n particles a star: total energy and momentum over
+    the run, and the mass bound to the remnant at the end."""
+    from sphsim.io.snapshot import read_snapshot
+    from sphsim.run.simulation import Simulation
+    from sphsim.scene.config import load_scene
+
+    started = time.perf_counter()
+    folder = Path(out) / "collide_self_gravity"
+    overrides = [f"star1.n={n}", f"star2.n={n}", f"output.dir={folder}"] + \
+        ([] if t_end is None else [f"time.t_end={t_end}", "collision.relax_time=1"])
+    summary = Simulation(load_scene(CONFIGS / "collide_self_gravity.yaml", overrides)).run(folder, overwrite=True)
+    wall = time.perf_counter() - started
+    snap = read_snapshot(summary["snapshots"][-1])
+    series = energies(folder)
+    total = series["total_energy"]
+    momentum = max(np.abs(series[f"momentum_{k}"]).max() for k in "xyz")
+    star_momentum = 0.5 * float(snap.parameters["collision.speed"]) * float(snap.data["m"].sum()) / 2
+    draw_snapshot(snap, Path(out) / "collide_self_gravity.png")
+    case = f"Collision under self-gravity, 2 x {n}, t = {snap.time:g}"
+    mass = float(snap.data["m"].sum())
+    return [row(case, "largest total-energy change / |E0|", float(np.abs(total - total[0]).max() / abs(total[0])), 0.0, wall),
+            row(case, "largest |momentum| / one star's", momentum / star_momentum, 0.0, wall),
+            row(case, "bound mass / total", bound_mass(snap) / mass, 1.0, wall)]
+
+
 def cases(quick):
     """(name, callable(out) -> rows) at quick or full size."""
-    n_poly, n_evrard = (1000, 1000) if quick else (10000, 10000)
-    t_poly, t_evrard = (3.0, 1.0) if quick else (None, None)
+    n_poly, n_evrard, n_collide = (1000, 1000, 300) if quick else (10000, 10000, 2000)
+    t_poly, t_evrard, t_collide = (3.0, 1.0, 1.5) if quick else (None, None, None)
     return [("polytrope", lambda out: polytrope(n_poly, out, t_poly)),
-            ("evrard", lambda out: evrard(n_evrard, out, t_evrard))]
+            ("evrard", lambda out: evrard(n_evrard, out, t_evrard)),
+            ("collide_self_gravity", lambda out: collision(n_collide, out, t_collide))]
