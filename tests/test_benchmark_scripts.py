@@ -65,3 +65,27 @@ def test_hard_cases_reports_the_shipped_table_beside_pysph(monkeypatch, capsys):
     printed = capsys.readouterr().out
     assert "CRKSPH, quintic   sphsim: " in printed and len(printed.splitlines()) > len(rows) + len(hard_cases.PYSPH)
     sys.modules.pop("hard_cases", None)
+
+
+def test_gravity_benchmarks_reference_is_the_direct_sum(monkeypatch, tmp_path):
+    """benchmarks/gravity.py's NumPy direct sum (its measure of the tree's error) against the
+    engine's, on the polytrope's start; and its figure from the shipped docs/gravity_cost.csv."""
+    import numpy as np
+
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    import gravity
+
+    from sphsim.engine.gravity import Field
+
+    scene, _, S, _ = gravity.star(500)
+    sample = np.arange(0, 500, 7)
+    field = Field(scene.kernel.kind, 1.0, 0.5, "direct")
+    exact = field(S.x, S.m, S.h, S.ids).acc[:, sample]
+    np.testing.assert_allclose(gravity.reference(S, sample, field.soft), exact, rtol=1e-9, atol=1e-12)
+    assert gravity.errors(exact * (1 + 1e-3), exact) == pytest.approx((1e-3, 1e-3))
+    with open(ROOT / "docs" / "gravity_cost.csv") as f:
+        rows = [{k: (v if k == "multipole" else float(v)) for k, v in r.items()} for r in csv.DictReader(f)]
+    path = tmp_path / "gravity_cost.png"
+    gravity.figure(rows, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    sys.modules.pop("gravity", None)

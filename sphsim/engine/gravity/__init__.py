@@ -13,7 +13,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sphsim.engine import kernels
 from sphsim.engine.gravity.correction import correction, zeta_over_omega
 from sphsim.engine.gravity.moments import node_moments
 from sphsim.engine.gravity.softening import softening_tables
@@ -42,8 +41,6 @@ class Field:
     def __init__(self, kernel_name, G, opening_angle, method="tree", multipole="quadrupole", leaf_size=LEAF_SIZE):
         self.quadrupole = multipole == "quadrupole"
         self.soft = softening_tables(kernel_name)
-        self.kernel = kernels.kernel_function(kernel_name, 3)
-        self.sigma = kernels.kernel_module(kernel_name).SIGMA[2]
         self.G, self.theta, self.method, self.leaf_size = float(G), float(opening_angle), method, leaf_size
 
     def __call__(self, x, m, h, ids, rho=None, omega=None):
@@ -65,7 +62,7 @@ class Field:
         if rho is not None:
             z = zeta_over_omega(ht, rho[order], omega[order], dphi)
             correction(tree.child, tree.start, tree.end, tree.leaves, mom.lo, mom.hi, mom.hmax, xt, mt, ht, z,
-                       self.kernel, self.sigma, self.soft.support, 2 * tree.depth + 4, acc)
+                       self.soft, 2 * tree.depth + 4, acc)
         return FieldResult(acc=_scattered(acc, order), phi=_scattered(phi, order), dphi=_scattered(dphi, order))
 
 

@@ -13,6 +13,7 @@ within the kernel's support: the tree's leaves near each group, walked as the fi
 import numpy as np
 from numba import prange
 
+from sphsim.engine.gravity.softening import kernel_gradient
 from sphsim.engine.jit import jit, jit_inline
 
 
@@ -22,14 +23,15 @@ def zeta_over_omega(h, rho, omega, dphi):
 
 
 @jit(parallel=True)
-def correction(child, start, end, leaves, lo, hi, hmax, x, m, h, z, w_dwq, sigma, support, stack_size, acc):
+def correction(child, start, end, leaves, lo, hi, hmax, x, m, h, z, soft, stack_size, acc):
     """Adds the correction to acc (3, N), all in tree order."""
     for g in prange(leaves.shape[0]):
-        _group(leaves[g], child, start, end, lo, hi, hmax, x, m, h, z, w_dwq, sigma, support, stack_size, acc)
+        _group(leaves[g], child, start, end, lo, hi, hmax, x, m, h, z, soft, stack_size, acc)
 
 
 @jit
-def _group(leaf, child, start, end, lo, hi, hmax, x, m, h, z, w_dwq, sigma, support, stack_size, acc):
+def _group(leaf, child, start, end, lo, hi, hmax, x, m, h, z, soft, stack_size, acc):
+    support = soft.support
     stack = np.empty(stack_size, dtype=np.int64)
     stack[0] = 0
     top = 1
@@ -49,24 +51,31 @@ def _group(leaf, child, start, end, lo, hi, hmax, x, m, h, z, w_dwq, sigma, supp
             top += 2
             continue
         for p in range(start[leaf], end[leaf]):
-            _pairs(p, start[k], end[k], x, m, h, z, w_dwq, sigma, support, acc)
+            _pairs(p, start[k], end[k], x, m, h, z, soft, acc)
 
 
 @jit_inline
-def _pairs(p, s, e, x, m, h, z, w_dwq, sigma, support, acc):
+def _pairs(p, s, e, x, m, h, z, soft, acc):
     ax = ay = az = 0.0
     hp = h[p]
+    inv_hp = 1.0 / hp
+    support = soft.support
     for j in range(s, e):
         if j == p:
             continue
         dx, dy, dz = x[0, p] - x[0, j], x[1, p] - x[1, j], x[2, p] - x[2, j]
-        r = np.sqrt(dx * dx + dy * dy + dz * dz)
+        r2 = dx * dx + dy * dy + dz * dz
+        reach = support * max(hp, h[j])
+        if r2 >= reach * reach:
+            continue
+        r = np.sqrt(r2)
         gi = 0.0
         if r < support * hp:
-            gi = z[p] * sigma * w_dwq(r / hp)[1] / hp ** 5
+            gi = z[p] * kernel_gradient(soft, r * inv_hp) * inv_hp ** 5
         gj = 0.0
         if r < support * h[j]:
-            gj = z[j] * sigma * w_dwq(r / h[j])[1] / h[j] ** 5
+            inv_hj = 1.0 / h[j]
+            gj = z[j] * kernel_gradient(soft, r * inv_hj) * inv_hj ** 5
         f = -0.5 * m[j] * (gi + gj)
         ax += f * dx
         ay += f * dy
