@@ -66,7 +66,7 @@ def radius_of_mass_fraction(fraction, mass_fraction, radius, iterations=60):
 
 
 def density_l1(r, rho, exact, r_max):
-    """Relative L1 of a density profile: sum |rho_i - exact(r_i)| / sum exact(r_i) over r_i < r_max."""
+    """Relative L1 of a density profile: sum abs(rho_i - exact(r_i)) / sum exact(r_i) over r_i < r_max."""
     inside = np.asarray(r) < r_max
     reference = exact(np.asarray(r)[inside])
     return float(np.abs(np.asarray(rho)[inside] - reference).sum() / reference.sum())

@@ -6,9 +6,9 @@ boxes and moments come from the positions now, so a tree built a few steps ago (
 h keeps) still serves, only less tightly. Children follow their parents, so one backward pass
 builds every node from its children (leaves from their particles).
 
-The quadrupole about the centre of mass X, Q_ab = sum m (3 d_a d_b - |d|^2 delta_ab), d = x - X,
+The quadrupole about the centre of mass X, Q_ab = sum m (3 d_a d_b - d.d delta_ab), d = x - X,
 stored as (xx, yy, zz, xy, xz, yz); a parent's is its children's moved to its own centre by the
-parallel-axis rule Q_c + M_c (3 s_a s_b - |s|^2 delta_ab), s = X_c - X.
+parallel-axis rule Q_c + M_c (3 s_a s_b - s.s delta_ab), s = X_c - X.
 """
 from typing import NamedTuple
 
@@ -95,7 +95,7 @@ def _parent(k, c, mass, com, quad, lo, hi, hmax):
 
 @jit
 def _add_quad(q, m, dx, dy, dz):
-    """q += m (3 d d^T - |d|^2 I), as (xx, yy, zz, xy, xz, yz)."""
+    """q += m (3 d d^T - (d.d) I), as (xx, yy, zz, xy, xz, yz)."""
     d2 = dx * dx + dy * dy + dz * dz
     q[0] += m * (3.0 * dx * dx - d2)
     q[1] += m * (3.0 * dy * dy - d2)

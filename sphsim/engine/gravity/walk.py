@@ -4,7 +4,7 @@ Each leaf of the kd-tree is a group: one walk from the root decides, node by nod
 group's particles at once (Barnes & Hut 1986 with groups, as GADGET-2 and Phantom walk them):
 
 - a node whose box stays beyond every pair's softening (box gap >= S max(h_group, h_node))
-  and that passes the opening test b_node + b_group < theta |X_node - X_group| (b: the largest
+  and that passes the opening test b_node + b_group < theta dist(X_node, X_group) (b: the largest
   distance from a node's centre of mass to its box's corners) is *accepted*: its monopole and
   quadrupole field, with the field's gradient and second derivatives, is summed at the group's
   centre of mass, and each particle takes the Taylor series from there (Phantom's scheme, Price
@@ -78,7 +78,7 @@ def _group(leaf, child, start, end, mass, com, quad, lo, hi, hmax, bmax, x, m, h
 
 @jit_inline
 def _opens_not(com, bmax, k, g, theta):
-    """Node k may act on group g through the expansion: b_k + b_g < theta |X_k - X_g| (the
+    """Node k may act on group g through the expansion: b_k + b_g < theta dist(X_k, X_g) (the
     symmetric criterion of Dehnen 2002, which bounds both the multipoles' and the Taylor
     series' truncation)."""
     d2 = 0.0

@@ -7,7 +7,7 @@ tree walk or the O(N^2) sum), which the force evaluation runs before the acceler
 (phi_i per unit mass, pairs counted once) goes into the diagnostics, so their total energy is
 kinetic + thermal + potential.
 
-Time step: the force criterion (time.force_factor sqrt(h/|a|)) already sees gravity's
+Time step: the force criterion (time.force_factor sqrt(h / abs(a))) already sees gravity's
 acceleration; max_dt adds the free-fall limit time.force_factor / sqrt(G rho_max), which binds
 only where a cold, dense region has little acceleration yet (the centre of a collapse).
 """
