@@ -14,6 +14,7 @@ import numpy as np
 from numba import prange
 
 from sphsim.engine.gravity.softening import kernel_gradient
+from sphsim.engine.gravity.walk import _gap2
 from sphsim.engine.jit import jit, jit_inline
 
 
@@ -39,11 +40,7 @@ def _group(leaf, child, start, end, lo, hi, hmax, x, m, h, z, soft, stack_size, 
         top -= 1
         k = stack[top]
         reach = support * max(hmax[leaf], hmax[k])
-        gap2 = 0.0
-        for a in range(3):
-            gap = max(lo[k, a] - hi[leaf, a], lo[leaf, a] - hi[k, a], 0.0)
-            gap2 += gap * gap
-        if gap2 >= reach * reach:
+        if _gap2(lo, hi, leaf, k) >= reach * reach:
             continue
         if child[k] >= 0:
             stack[top] = child[k] + 1

@@ -183,16 +183,6 @@ def _gap2(lo, hi, g, k):
 
 
 @jit_inline
-def _dist2(com, lo, hi, k, g):
-    """Squared distance from node k's centre of mass to the nearest point of node g's box."""
-    d2 = 0.0
-    for a in range(3):
-        gap = max(lo[g, a] - com[k, a], com[k, a] - hi[g, a], 0.0)
-        d2 += gap * gap
-    return d2
-
-
-@jit_inline
 def _multipole(p, k, mass, com, quad, quadrupole, x, acc, phi):
     """Node k's monopole and quadrupole at particle p (per unit G): phi = -M/r - (r.Q.r)/(2 r^5),
     a = -M r/r^3 + Q r/r^5 - (5/2)(r.Q.r) r/r^7, r = x_p - X_k."""
