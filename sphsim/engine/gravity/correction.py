@@ -14,7 +14,7 @@ import numpy as np
 from numba import prange
 
 from sphsim.engine.gravity.softening import kernel_gradient
-from sphsim.engine.gravity.walk import _gap2
+from sphsim.engine.gravity.walk import box_gap2
 from sphsim.engine.jit import jit, jit_inline
 
 
@@ -40,7 +40,7 @@ def _group(leaf, child, start, end, lo, hi, hmax, x, m, h, z, soft, stack_size, 
         top -= 1
         k = stack[top]
         reach = support * max(hmax[leaf], hmax[k])
-        if _gap2(lo, hi, leaf, k) >= reach * reach:
+        if box_gap2(lo, hi, leaf, k) >= reach * reach:
             continue
         if child[k] >= 0:
             stack[top] = child[k] + 1

@@ -60,7 +60,7 @@ def _group(leaf, child, start, end, mass, com, quad, lo, hi, hmax, bmax, x, m, h
         top -= 1
         k = stack[top]
         reach = soft.support * max(hmax[leaf], hmax[k])
-        if _gap2(lo, hi, leaf, k) >= reach * reach and _opens_not(com, bmax, k, leaf, theta):
+        if box_gap2(lo, hi, leaf, k) >= reach * reach and _opens_not(com, bmax, k, leaf, theta):
             _expand(k, leaf, mass, com, quad, quadrupole, field, grad, curv, pot)
         elif child[k] < 0:
             for p in range(s, e):   # the group's test failed: each particle's own, else pair by pair
@@ -173,7 +173,7 @@ def _accepts(p, k, com, lo, hi, hmax, bmax, x, h, support, theta):
 
 
 @jit_inline
-def _gap2(lo, hi, g, k):
+def box_gap2(lo, hi, g, k):
     """Squared distance between the boxes of nodes g and k (0 where they overlap)."""
     d2 = 0.0
     for a in range(3):
