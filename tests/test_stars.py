@@ -129,3 +129,13 @@ def test_bound_mass_leaves_out_what_escapes():
                                       "ids": np.arange(1, n + 1)},
                            parameters={"kernel.kind": "cubic_spline", "gravity.G": 1.0, "gravity.opening_angle": 0.5})
     assert bound_mass(snap) == pytest.approx(1.0 - 1.0 / n, rel=1e-12)
+
+
+def test_the_free_fall_limit_is_among_the_step_limits():
+    """dt: auto takes the smallest of the effects' own limits: self_gravity's is
+    time.force_factor / sqrt(G rho_max) of the evaluated state (a guard: in a smooth star the
+    force criterion, sqrt(h/R) of it, binds first)."""
+    scene, derived, S = start("polytrope", **{"particles.n": 300, "gravity.G": 2.0})
+    forces = Forces(scene, derived)
+    S = forces(S)
+    assert forces.max_dt(0.25) == pytest.approx(0.25 / np.sqrt(2.0 * S.rho.max()), rel=1e-12)

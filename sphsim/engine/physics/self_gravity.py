@@ -8,8 +8,9 @@ tree walk or the O(N^2) sum), which the force evaluation runs before the acceler
 kinetic + thermal + potential.
 
 Time step: the force criterion (time.force_factor sqrt(h / abs(a))) already sees gravity's
-acceleration; max_dt adds the free-fall limit time.force_factor / sqrt(G rho_max), which binds
-only where a cold, dense region has little acceleration yet (the centre of a collapse).
+acceleration; max_dt adds the free-fall limit time.force_factor / sqrt(G rho_max) as a guard for a dense region
+whose acceleration is still small. In a smooth star it does not bind: the force criterion's step,
+sqrt(h / (G M / R^2)), is sqrt(h / R) of the free-fall time sqrt(R^3 / (G M)).
 """
 import math
 from typing import NamedTuple
