@@ -16,8 +16,9 @@ group's particles at once (Barnes & Hut 1986 with groups, as GADGET-2 and Phanto
 
 The criterion is geometric with b_max (Salmon & Warren 1994: a node whose centre of mass sits
 near a corner is opened sooner than a box-size rule would), and symmetric in node and group
-(Dehnen 2002), so it bounds the Taylor series' error as well as the multipoles'. Each group writes only its own particles, in the
-order its walk visits nodes: the sums are the same for any number of threads.
+(Dehnen 2002), so it bounds the Taylor series' error as well as the multipoles'; a particle's
+own test is the same with b_group = 0. Each group writes only its own particles, in the order
+its walk visits nodes: the sums are the same for any number of threads.
 
 Per particle the walk gives the acceleration, the potential (per unit mass, negative) and
 sum_j m_j d phi_ij(h_i) / dh_i over its softened neighbours (the zeta of variable h's softening
