@@ -112,3 +112,45 @@ def grad_h_terms(x, v, m, rho, P, omega, cs, h, name, dim, alpha, beta):
     acc[:dim] = -((coef + m[None, :] * pi * F_mean) * dx).sum(axis=2)
     dudt = q * (m[None, :] * vr * F_i).sum(axis=1) + 0.5 * (m[None, :] * pi * vr * F_mean).sum(axis=1)
     return acc, dudt
+
+
+def iad_matrices(x, m, rho, h, name, dim, period=None):
+    """C_i = (sum_j (m_j/rho_j) (x_j - x_i)(x_j - x_i)^T W(r_ij, h_i))^-1 as an (N, dim, dim) array
+    (Garcia-Senz, Cabezon & Escartin 2012)."""
+    dx, r = pair_geometry(x, dim, period)
+    C = np.empty((x.shape[1], dim, dim))
+    for i in range(x.shape[1]):
+        w, _ = kernel_values(name, dim, r[i], h[i])
+        C[i] = np.linalg.inv(np.einsum("j,aj,bj->ab", m / rho * w, dx[:, i], dx[:, i]))
+    return C
+
+
+def iad_gradients(x, m, rho, h, name, dim, period=None):
+    """G[:, i, j] = C_i (x_j - x_i) W(r_ij, h_i), the corrected gradient of W(h_i) at i."""
+    dx, r = pair_geometry(x, dim, period)
+    C = iad_matrices(x, m, rho, h, name, dim, period)
+    G = np.empty_like(dx)
+    for i in range(x.shape[1]):
+        w, _ = kernel_values(name, dim, r[i], h[i])
+        G[:, i] = -(C[i] @ dx[:, i]) * w
+    return G
+
+
+def iad_terms(x, v, m, rho, P, cs, h, name, dim, alpha, beta, period=None):
+    """Rosswog's (2015) IAD0 pressure force and energy rate, with Monaghan viscosity on the mean
+    corrected gradient: (dv/dt (3, N), du/dt (N,)). G_j of pair (i, j) is -G[:, j, i]."""
+    dx, r = pair_geometry(x, dim, period)
+    G_i = iad_gradients(x, m, rho, h, name, dim, period)
+    G_j = -G_i.transpose(0, 2, 1)
+    q = P / rho**2
+    dv = v[:dim, :, None] - v[:dim, None, :]
+    vr = (dv * dx).sum(axis=0)
+    h_ij = 0.5 * (h[:, None] + h[None, :])
+    mu = h_ij * vr / (r**2 + 0.01 * h_ij**2)
+    pi = np.where(vr < 0, (-alpha * 0.5 * (cs[:, None] + cs[None, :]) * mu + beta * mu**2)
+                  / (0.5 * (rho[:, None] + rho[None, :])), 0.0)
+    G_mean = 0.5 * (G_i + G_j)
+    acc = np.zeros_like(x)
+    acc[:dim] = -(m * (q[:, None] * G_i + q[None, :] * G_j + pi * G_mean)).sum(axis=2)
+    dudt = q * (m * (dv * G_i).sum(axis=0)).sum(axis=1) + 0.5 * (m * pi * (dv * G_mean).sum(axis=0)).sum(axis=1)
+    return acc, dudt

@@ -28,7 +28,9 @@ class Forces:
         eos_name = scene.eos.kind if self.needs_eos else None
         self.box = getattr(derived, "box", None)   # a periodic box, or None
         periodic = self.box.axes if self.box is not None else ()
-        self.module = load_scheme_module(scene.kernel.kind, scene.dim, scene.effects, eos_name, periodic)
+        self.module = load_scheme_module(scene.kernel.kind, scene.dim, scene.effects, eos_name, periodic,
+                                         scene.kernel.gradient)
+        self._corrected = scene.kernel.gradient == "iad"   # IAD matrices before the force pass
         self.params = [mod.params(scene, derived) for mod in effects]
         self._prepares = [(n, mod.prepare) for n, mod in enumerate(effects) if hasattr(mod, "prepare")]
         # terms that read div v and curl v (the viscosity switch): computed before the force pass
@@ -57,9 +59,12 @@ class Forces:
             self.module.equation_of_state(S, self.eos_params)
         for n, prepare in self._prepares:
             self.params[n] = prepare(S, self.params[n])
-        if self._gradients:
-            self._update_gradient_terms(S, geometry, dt)
-        self.module.accelerations(S, *geometry, *self.params)
+        if self._corrected:
+            self.module.accelerations(S, *geometry, self._corrected_gradients(S, geometry, dt), *self.params)
+        else:
+            if self._gradients:
+                self._update_gradient_terms(S, geometry, dt)
+            self.module.accelerations(S, *geometry, *self.params)
         if self.evolves_e:
             self._add_work(S)
         self.timings["force"] += perf_counter() - t0
@@ -73,6 +78,22 @@ class Forces:
         n = S.m.size
         divv, curl = np.empty(n), np.empty(n)
         self.module.velocity_gradients(S, *geometry[:self._structure], self._sigma, divv, curl)
+        self._hand_gradients(S, divv, curl, dt)
+
+    def _corrected_gradients(self, S, geometry, dt):
+        """Every particle's IAD matrix C (its upper triangle, one row per entry), and, for the
+        terms that read them, div v and curl v from the same corrected gradients."""
+        n = S.m.size
+        C = np.empty((self.dim * (self.dim + 1) // 2, n))
+        if not self._gradients:
+            self.module.corrected_gradients(S, *geometry[:self._structure], self._sigma, C)
+            return C
+        divv, curl = np.empty(n), np.empty(n)
+        self.module.corrected_gradients(S, *geometry[:self._structure], self._sigma, C, divv, curl)
+        self._hand_gradients(S, divv, curl, dt)
+        return C
+
+    def _hand_gradients(self, S, divv, curl, dt):
         for n_term, mod in self._gradients:
             self.params[n_term] = mod.update(S, self.params[n_term], divv, curl, dt, self.smoothing.last_order)
 

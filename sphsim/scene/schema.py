@@ -230,6 +230,8 @@ class KernelConfig:
     # Target mean neighbours inside the support (sphsim/scene/resolution.py); over h and h_factor.
     neighbours: object = option(UNSET, as_neighbours, lambda x: None if x in (AUTO, UNSET) or x >= 2
                                 else "must be at least 2, 'auto' or 'none'")
+    # How the momentum and energy equations take the kernel's gradient (sphsim.engine.scheme)
+    gradient: str = option("standard", as_str, one_of("standard", "iad"))
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
 Pi_ij = (-alpha c_ij mu_ij + beta mu_ij^2) / rho_ij,  mu_ij = h v_ij.x_ij / (r_ij^2 + 0.01 h^2),
 with c_ij, rho_ij pair means (and h, grad W pair means under variable h). Adds -m_j Pi_ij grad_i W_ij to dv_i/dt and
 (1/2) m_j Pi_ij v_ij.grad_i W_ij to du_i/dt, so the kinetic energy it removes becomes heat.
+Under `kernel.gradient: iad` grad_i W_ij is the mean of the corrected gradients (term_corrected).
 """
 import math
 from typing import NamedTuple
@@ -44,3 +45,28 @@ def monaghan(i, j, dx, dy, dz, Fi, Fj, h, S, alpha, beta):
     s = -S.m[j] * pi_ij * 0.5 * (Fi + Fj)   # the mean gradient keeps the pair antisymmetric
     vsig = c_ij - vr / math.sqrt(r2)
     return s * dx, s * dy, s * dz, -0.5 * s * vr, vsig
+
+
+@jit_term
+def term_corrected(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm):
+    """-m_j Pi_ij (G_i + G_j)/2 (and its heating), with the corrected gradients."""
+    return monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, prm.alpha, prm.beta)
+
+
+@jit_term
+def monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, alpha, beta):
+    """monaghan's pair with the mean corrected gradient (G_i + G_j)/2 in place of (Fi + Fj)/2 dx:
+    still antisymmetric, so momentum and energy stay conserved. (monaghan itself is left as it
+    was, so the standard scenes' numbers do not move by an ulp.)"""
+    vx, vy, vz = S.v[0, i] - S.v[0, j], S.v[1, i] - S.v[1, j], S.v[2, i] - S.v[2, j]
+    vr = vx * dx + vy * dy + vz * dz
+    if vr >= 0.0:
+        return 0.0, 0.0, 0.0, 0.0, 0.0
+    r2 = dx * dx + dy * dy + dz * dz
+    mu = h * vr / (r2 + 0.01 * h * h)
+    c_ij = 0.5 * (S.cs[i] + S.cs[j])
+    pi_ij = (-alpha * c_ij * mu + beta * mu * mu) / (0.5 * (S.rho[i] + S.rho[j]))
+    s = -S.m[j] * pi_ij * 0.5
+    gx, gy, gz = gi[0] + gj[0], gi[1] + gj[1], gi[2] + gj[2]
+    vsig = c_ij - vr / math.sqrt(r2)
+    return s * gx, s * gy, s * gz, -0.5 * s * (vx * gx + vy * gy + vz * gz), vsig

@@ -28,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sphsim.engine.jit import jit, jit_term
-from sphsim.engine.physics.viscosity import monaghan
+from sphsim.engine.physics.viscosity import monaghan, monaghan_corrected
 from sphsim.errors import ConfigError
 
 STAGE = "pair"
@@ -121,3 +121,10 @@ def term(i, j, dx, dy, dz, w, Fi, Fj, h, S, prm):
     """-m_j Pi_ij grad_i W_ij with alpha_ij = (alpha_i + alpha_j)/2 (and its heating)."""
     alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
     return monaghan(i, j, dx, dy, dz, Fi, Fj, h, S, alpha, prm.beta_factor * alpha)
+
+
+@jit_term
+def term_corrected(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm):
+    """The same with the corrected gradients (kernel.gradient: iad)."""
+    alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
+    return monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, alpha, prm.beta_factor * alpha)

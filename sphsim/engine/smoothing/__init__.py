@@ -7,7 +7,9 @@ A scheme module provides, for the generated drivers (sphsim/engine/scheme.py)::
                                   accelerations driver's smoothing pieces; body computes
                                   w, Fi, Fj (or F) and h for the pair; `guard` (or None),
                                   whether a pair is inside a support, is tested only where
-                                  a term keeps a signal speed (sphsim.engine.scheme)
+                                  a term keeps a signal speed (sphsim.engine.scheme);
+                                  corrected_w, the expressions of W(r_ij, h_i) and
+                                  W(r_ij, h_j) in body, for the corrected gradients
   OMEGA                           the factor P_rho2 carries (" * S.omega[i]" or "")
   EXTRA_BYTES (optional)          {dim: bytes a particle} it keeps beyond the state
 

@@ -180,6 +180,7 @@ def pair_source(dim):
         "h = 0.5 * (hi + hh[j])", f"drho += m[j] * Fi * ({dv})"])
     return dict(args="sigma, support, dhdt", setup="hh = S.h\nv = S.v\nm = S.m\nrho = S.rho\nomega = S.omega\nsupport2 = support * support",
                 per_i=per_i, guard="r2 < support2 * max(hi2, hh[j] * hh[j])", body=body, gradients="Fi, Fj",
+                corrected_w=("w", f"sigma * {hjd} * wj"),
                 finish=f"dhdt[i] = -hi * drho / ({dim}.0 * rho[i] * omega[i])",
                 no_pairs="dhdt[i] = 0.0")
 

@@ -41,7 +41,7 @@ def density(S, {traversal.ARGS}, h, wnorm):
 def pair_source(dim):
     return dict(args="h, wnorm, gnorm", setup="hinv = 1.0 / h", per_i="", guard=None,
                 body="w, g = {kernel}(sqrt(r2) * hinv)\nw *= wnorm\nF = gnorm * g",
-                gradients="F, F", finish="")
+                gradients="F, F", finish="", corrected_w=("w", "w"))
 
 
 class Smoothing:

@@ -1,0 +1,125 @@
+"""kernel.gradient: iad, the integral approach's corrected gradients (Garcia-Senz et al. 2012;
+Rosswog 2015's conservative IAD0 form): the matrices and forces against O(N^2) NumPy references,
+a linear velocity field's gradient exact to round-off, momentum and energy conserved, one and
+two threads bitwise, and nothing of it in a scene that does not name it."""
+import numba
+import numpy as np
+import pytest
+
+import sphsim
+from sphsim.engine.forces import Forces
+from sphsim.engine.particles import new_particles
+from sphsim.engine.scheme import generate_source
+from sphsim.scene.registry import derive
+
+import naive
+
+N = 300
+
+
+def evaluated(effects, x, v, gradient="iad", u=None):
+    """(forces, the evaluated state) of the Gresho box's settings with these effects and particles."""
+    scene = sphsim.load_scene("gresho", {"particles.per_side": 16, "effects": effects, "kernel.gradient": gradient})
+    derived = derive(scene)
+    forces = Forces(scene, derived)
+    n = x.shape[1]
+    u = np.linspace(1.0, 3.0, n) if u is None else u
+    return forces, forces(new_particles(x, v, np.full(n, 1.0 / n), derived.h, u=u))
+
+
+def random_state(seed, lo=0.0, hi=1.0):
+    rng = np.random.default_rng(seed)
+    x = np.zeros((3, N))
+    x[:2] = rng.uniform(lo, hi, (2, N))
+    v = np.zeros_like(x)
+    v[:2] = rng.normal(size=(2, N))
+    return x, v
+
+
+def corrected_pass(forces, S):
+    """(S re-evaluated, C as (N, 2, 2), div v, |curl v|) from the generated corrected_gradients."""
+    S, geometry = forces.smoothing.density(forces.module, S, (), None)
+    n = S.m.size
+    C, divv, curl = np.empty((3, n)), np.empty(n), np.empty(n)
+    forces.module.corrected_gradients(S, *geometry[:forces._structure], forces._sigma, C, divv, curl)
+    full = np.stack([np.stack([C[0], C[1]], -1), np.stack([C[1], C[2]], -1)], -2)
+    return S, full, divv, curl
+
+
+@pytest.mark.parametrize("variable_h", [False, True])
+def test_the_matrices_equal_the_pair_sum(variable_h):
+    effects = ["pressure", "viscosity_switch", "energy"] + (["variable_h"] if variable_h else [])
+    forces, S = evaluated(effects, *random_state(3))
+    S, C, _, _ = corrected_pass(forces, S)
+    reference = naive.iad_matrices(S.x, S.m, S.rho, S.h, "wendland_c4", 2, forces.box.period)
+    np.testing.assert_allclose(C, reference, rtol=0, atol=1e-12 * np.abs(reference).max())
+
+
+@pytest.mark.parametrize("variable_h", [False, True])
+def test_a_linear_velocity_field_has_its_exact_divergence_and_curl(variable_h):
+    """v = A x + b on a disordered set (inside the box, so no images): the corrected div v and
+    curl v are A's trace and A10 - A01 to round-off; the standard gradient's are not."""
+    effects = ["pressure", "viscosity_switch", "energy"] + (["variable_h"] if variable_h else [])
+    x, _ = random_state(4, 0.25, 0.75)
+    A = np.array([[0.7, -1.9], [2.3, -0.4]])
+    v = np.zeros_like(x)
+    v[:2] = A @ x[:2] + np.array([[0.3], [-1.1]])
+    forces, S = evaluated(effects, x, v)
+    S, _, divv, curl = corrected_pass(forces, S)
+    np.testing.assert_allclose(divv, np.trace(A), rtol=0, atol=1e-12 * np.abs(A).max())
+    np.testing.assert_allclose(curl, abs(A[1, 0] - A[0, 1]), rtol=0, atol=1e-12 * np.abs(A).max())
+    standard, S = evaluated(effects, x, v, gradient="standard")
+    S, geometry = standard.smoothing.density(standard.module, S, (), None)
+    divv = np.empty(N)
+    standard.module.velocity_gradients(S, *geometry[:standard._structure], standard._sigma, divv, np.empty(N))
+    assert np.abs(divv - np.trace(A)).max() > 1e-2   # the zeroth-order error the correction removes
+
+
+@pytest.mark.parametrize("variable_h", [False, True])
+def test_forces_equal_the_iad0_pair_sum_and_conserve_momentum_and_energy(variable_h):
+    """Pressure, energy and viscosity with the corrected gradients, across the periodic faces."""
+    effects = ["pressure", "viscosity", "energy"] + (["variable_h"] if variable_h else [])
+    forces, S = evaluated(effects, *random_state(5))
+    scene = sphsim.load_scene("gresho", {"particles.per_side": 16})
+    acc, dudt = naive.iad_terms(S.x, S.v, S.m, S.rho, S.P, S.cs, S.h, "wendland_c4", 2, scene.viscosity.alpha,
+                                scene.viscosity.beta, forces.box.period)
+    np.testing.assert_allclose(S.a, acc, rtol=0, atol=1e-12 * np.abs(acc).max())
+    np.testing.assert_allclose(S.dudt, dudt, rtol=0, atol=1e-12 * np.abs(dudt).max())
+    momentum = (S.m * S.a).sum(axis=1)
+    assert np.abs(momentum).max() < 1e-14 * (S.m * np.abs(S.a)).sum()
+    power = (S.m * (np.einsum("ki,ki->i", S.v, S.a) + S.dudt)).sum()
+    assert abs(power) < 1e-14 * (S.m * (np.abs(S.v * S.a).sum(axis=0) + np.abs(S.dudt))).sum()
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
+@pytest.mark.parametrize("variable_h", [False, True])
+def test_one_and_two_threads_give_the_same_bits(variable_h):
+    effects = ["pressure", "viscosity_switch", "energy"] + (["variable_h"] if variable_h else [])
+    x, v = random_state(6)
+    before = numba.get_num_threads()
+    states = []
+    try:
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            forces, S = evaluated(effects, x, v)
+            S = forces(S.__class__(*[arr.copy() for arr in S]), dt=1e-3)   # a second pass: alpha from div v
+            states.append(S)
+    finally:
+        numba.set_num_threads(before)
+    for name in ("a", "dudt", "vsig", "rho", "h"):
+        assert np.array_equal(getattr(states[0], name), getattr(states[1], name)), name
+
+
+def test_a_scene_that_does_not_name_it_has_none_of_it():
+    """The standard module is the one it always was: no corrected pass, no matrices, grad-h kept."""
+    for effects in (["pressure", "toy_gravity", "damping"], ["pressure", "viscosity_switch", "energy", "variable_h"]):
+        standard = generate_source("cubic_spline", 2, effects, "polytropic")
+        assert standard == generate_source("cubic_spline", 2, effects, "polytropic", gradient="standard")
+        assert "corrected" not in standard and "C[" not in standard
+    iad = generate_source("cubic_spline", 2, ["pressure", "variable_h"], "polytropic", gradient="iad")
+    assert "term_corrected as term" in iad and "S.omega[i]" not in iad.split("def equation_of_state")[1].split("@jit")[0]
+
+
+def test_an_unknown_gradient_is_one_clear_error():
+    with pytest.raises(sphsim.ConfigError, match="kernel.gradient.*standard, iad"):
+        sphsim.load_scene("gresho", {"kernel.gradient": "crk"})
