@@ -24,7 +24,7 @@ from machine_load import check_load
 DOCS = Path(__file__).resolve().parent.parent / "docs"
 # case: (function, sizes the docs quote, quick sizes, keyword arguments)
 CASES = {
-    "gresho": (hard_cases.gresho, (32, 64), (16,), {}),
+    "gresho": (hard_cases.gresho, (32, 64, 128), (16,), {}),
     "sedov_2d": (lambda n, out: hard_cases.sedov(2, n, out, t_end=0.1), (64, 104, 128), (32,), {}),
     "noh": (lambda n, out: hard_cases.noh(2, n, out), (64, 100, 128), (32,), {}),
     "sedov": (lambda n, out: hard_cases.sedov(3, n, out, t_end=0.1), (32,), (16,), {}),

@@ -17,9 +17,10 @@ import naive
 N = 300
 
 
-def evaluated(effects, x, v, gradient="iad", u=None):
+def evaluated(effects, x, v, gradient="iad", u=None, **sets):
     """(forces, the evaluated state) of the Gresho box's settings with these effects and particles."""
-    scene = sphsim.load_scene("gresho", {"particles.per_side": 16, "effects": effects, "kernel.gradient": gradient})
+    scene = sphsim.load_scene("gresho", {"particles.per_side": 16, "effects": effects, "kernel.gradient": gradient,
+                                         **sets})
     derived = derive(scene)
     forces = Forces(scene, derived)
     n = x.shape[1]
@@ -37,20 +38,21 @@ def random_state(seed, lo=0.0, hi=1.0):
 
 
 def corrected_pass(forces, S):
-    """(S re-evaluated, C as (N, 2, 2), div v, |curl v|) from the generated corrected_gradients."""
+    """(S re-evaluated, C as (N, 2, 2), div v, |curl v|, grad v as (N, 2, 2)) from the generated
+    corrected_gradients."""
     S, geometry = forces.smoothing.density(forces.module, S, (), None)
     n = S.m.size
-    C, divv, curl = np.empty((3, n)), np.empty(n), np.empty(n)
-    forces.module.corrected_gradients(S, *geometry[:forces._structure], forces._sigma, C, divv, curl)
+    C, divv, curl, gradv = np.empty((3, n)), np.empty(n), np.empty(n), np.zeros((9, n))
+    forces.module.corrected_gradients(S, *geometry[:forces._structure], forces._sigma, C, divv, curl, gradv)
     full = np.stack([np.stack([C[0], C[1]], -1), np.stack([C[1], C[2]], -1)], -2)
-    return S, full, divv, curl
+    return S, full, divv, curl, gradv.reshape(3, 3, n)[:2, :2].transpose(2, 0, 1)
 
 
 @pytest.mark.parametrize("variable_h", [False, True])
 def test_the_matrices_equal_the_pair_sum(variable_h):
     effects = ["pressure", "viscosity_switch", "energy"] + (["variable_h"] if variable_h else [])
     forces, S = evaluated(effects, *random_state(3))
-    S, C, _, _ = corrected_pass(forces, S)
+    S, C, _, _, _ = corrected_pass(forces, S)
     reference = naive.iad_matrices(S.x, S.m, S.rho, S.h, "wendland_c4", 2, forces.box.period)
     np.testing.assert_allclose(C, reference, rtol=0, atol=1e-12 * np.abs(reference).max())
 
@@ -65,7 +67,8 @@ def test_a_linear_velocity_field_has_its_exact_divergence_and_curl(variable_h):
     v = np.zeros_like(x)
     v[:2] = A @ x[:2] + np.array([[0.3], [-1.1]])
     forces, S = evaluated(effects, x, v)
-    S, _, divv, curl = corrected_pass(forces, S)
+    S, _, divv, curl, gradv = corrected_pass(forces, S)
+    np.testing.assert_allclose(gradv, np.broadcast_to(A, gradv.shape), rtol=0, atol=1e-12 * np.abs(A).max())
     np.testing.assert_allclose(divv, np.trace(A), rtol=0, atol=1e-12 * np.abs(A).max())
     np.testing.assert_allclose(curl, abs(A[1, 0] - A[0, 1]), rtol=0, atol=1e-12 * np.abs(A).max())
     standard, S = evaluated(effects, x, v, gradient="standard")
@@ -123,3 +126,60 @@ def test_a_scene_that_does_not_name_it_has_none_of_it():
 def test_an_unknown_gradient_is_one_clear_error():
     with pytest.raises(sphsim.ConfigError, match="kernel.gradient.*standard, iad"):
         sphsim.load_scene("gresho", {"kernel.gradient": "crk"})
+
+
+def reconstructed_viscosity(S, alpha, beta, period):
+    """O(N^2) reference of the viscosity on reconstructed velocities (viscosity.monaghan_reconstructed)."""
+    x, v, m, rho, h, cs = S.x, S.v, S.m, S.rho, S.h, S.cs
+    dx, r = naive.pair_geometry(x, 2, period)
+    G_i = naive.iad_gradients(x, m, rho, h, "wendland_c4", 2, period)
+    C = naive.iad_matrices(x, m, rho, h, "wendland_c4", 2, period)
+    dv = v[:2, :, None] - v[:2, None, :]
+    grad = np.empty((x.shape[1], 2, 2))   # grad v_i = (sum_j V_j (v_j - v_i) (x_j - x_i)^T W_ij) C_i
+    for i in range(x.shape[1]):
+        w, _ = naive.kernel_values("wendland_c4", 2, r[i], h[i])
+        grad[i] = np.einsum("j,aj,bj->ab", m / rho * w, dv[:, i], dx[:, i]) @ C[i]
+    ri, rj = np.einsum("iac,cij->aij", grad, dx), np.einsum("jac,cij->aij", grad, dx)
+    ni, nj = (ri * dx).sum(axis=0), (rj * dx).sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        phi = np.where(ni * nj > 0, 4 * ni * nj / (ni + nj) ** 2, 0.0)
+    vr = ((dv - 0.5 * phi * (ri + rj)) * dx).sum(axis=0)
+    h_ij = 0.5 * (h[:, None] + h[None, :])
+    mu = h_ij * vr / (r**2 + 0.01 * h_ij**2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        pi = np.where(vr < 0, (-alpha * 0.5 * (cs[:, None] + cs[None, :]) * mu + beta * mu**2)
+                      / (0.5 * (rho[:, None] + rho[None, :])), 0.0)
+    G_mean = 0.5 * (G_i - G_i.transpose(0, 2, 1))
+    acc = np.zeros_like(x)
+    acc[:2] = -(m * pi * G_mean).sum(axis=2)
+    return acc, 0.5 * (m * pi * (dv * G_mean).sum(axis=0)).sum(axis=1)
+
+
+RECONSTRUCTED = {"viscosity_switch.velocity": "reconstructed", "viscosity_switch.alpha_min": 1.0}
+
+
+def test_the_reconstructed_viscosity_equals_its_pair_sum_and_conserves():
+    forces, S = evaluated(["viscosity_switch"], *random_state(7), **RECONSTRUCTED)
+    acc, dudt = reconstructed_viscosity(S, 1.0, 2.0, forces.box.period)
+    np.testing.assert_allclose(S.a, acc, rtol=0, atol=1e-12 * np.abs(acc).max())
+    np.testing.assert_allclose(S.dudt, dudt, rtol=0, atol=1e-12 * np.abs(dudt).max())
+    assert np.abs((S.m * S.a).sum(axis=1)).max() < 1e-14 * (S.m * np.abs(S.a)).sum()
+    power = (S.m * (np.einsum("ki,ki->i", S.v, S.a) + S.dudt)).sum()
+    assert abs(power) < 1e-14 * (S.m * (np.abs(S.v * S.a).sum(axis=0) + np.abs(S.dudt))).sum()
+
+
+def test_the_reconstructed_viscosity_leaves_a_linear_flow_alone():
+    """v = A x (a shearing, converging flow): pairwise, alpha = 1 brakes it; reconstructed at the
+    midpoints every pair's velocities agree, so no force but round-off."""
+    x, _ = random_state(8, 0.25, 0.75)
+    v = np.zeros_like(x)
+    v[:2] = np.array([[-0.8, 1.5], [0.4, -0.6]]) @ (x[:2] - 0.5)
+    _, pairwise = evaluated(["viscosity_switch"], x, v, **{"viscosity_switch.alpha_min": 1.0})
+    _, reconstructed = evaluated(["viscosity_switch"], x, v, **RECONSTRUCTED)
+    assert np.abs(reconstructed.a).max() < 1e-10 * np.abs(pairwise.a).max()
+
+
+def test_reconstruction_without_the_corrected_gradients_is_one_clear_error():
+    scene = sphsim.load_scene("gresho", {"viscosity_switch.velocity": "reconstructed"})
+    with pytest.raises(sphsim.ConfigError, match="kernel.gradient: iad"):
+        Forces(scene, derive(scene))

@@ -88,14 +88,17 @@ class Forces:
         if not self._gradients:
             self.module.corrected_gradients(S, *geometry[:self._structure], self._sigma, C)
             return C
-        divv, curl = np.empty(n), np.empty(n)
-        self.module.corrected_gradients(S, *geometry[:self._structure], self._sigma, C, divv, curl)
-        self._hand_gradients(S, divv, curl, dt)
+        divv, curl, gradv = np.empty(n), np.empty(n), np.zeros((9, n))
+        self.module.corrected_gradients(S, *geometry[:self._structure], self._sigma, C, divv, curl, gradv)
+        self._hand_gradients(S, divv, curl, dt, gradv)
         return C
 
-    def _hand_gradients(self, S, divv, curl, dt):
+    def _hand_gradients(self, S, divv, curl, dt, gradv=None):
+        """Each term that reads the velocity gradients gets them (update); gradv, dv_a/dx_c in
+        row 3a + c, only from the corrected pass."""
         for n_term, mod in self._gradients:
-            self.params[n_term] = mod.update(S, self.params[n_term], divv, curl, dt, self.smoothing.last_order)
+            extra = {} if gradv is None else {"gradv": gradv}
+            self.params[n_term] = mod.update(S, self.params[n_term], divv, curl, dt, self.smoothing.last_order, **extra)
 
     def carried(self):
         """{name: array} the run carries beyond the state, in its order (the smoothing scheme's:

@@ -245,14 +245,15 @@ def _inverse(dim):
 
 
 def _velocity_gradient(dim):
-    """div v and the size of curl v from D (dab = sum_j V_j dv_a dx_b W) and C:
-    dv_a/dx_c = sum_b D_ab C_bc, exact for a linear v."""
+    """div v, the size of curl v and the tensor gradv[3a + c] = dv_a/dx_c (a, c < dim) from D
+    (dab = sum_j V_j dv_a dx_b W) and C: dv_a/dx_c = sum_b D_ab C_bc, exact for a linear v."""
     dv = lambda a, c: "(" + " + ".join(f"d{a}{b} * C[{_matrix_entries(dim).index((min(b, c), max(b, c)))}, i]"
                                         for b in range(dim)) + ")"
-    lines = ["divv[i] = " + " + ".join(dv(a, a) for a in range(dim))]
+    lines = [f"gradv[{3 * a + c}, i] = {dv(a, c)}" for a in range(dim) for c in range(dim)]
+    lines += ["divv[i] = " + " + ".join(f"gradv[{4 * a}, i]" for a in range(dim))]
     curls = {2: [(1, 0, 0, 1)], 3: [(2, 1, 1, 2), (0, 2, 2, 0), (1, 0, 0, 1)]}.get(dim, [])
     for n, (a, c, b, e) in enumerate(curls):
-        lines.append(f"w{n} = {dv(a, c)} - {dv(b, e)}")
+        lines.append(f"w{n} = gradv[{3 * a + c}, i] - gradv[{3 * b + e}, i]")
     lines.append("curl[i] = sqrt(" + (" + ".join(f"w{n} * w{n}" for n in range(len(curls))) or "0.0") + ")")
     return lines
 
@@ -260,8 +261,9 @@ def _velocity_gradient(dim):
 def _corrected_source(traversal, velocity):
     """corrected_gradients: each particle's IAD matrix C_i = (sum_j V_j (x_j - x_i)(x_j - x_i)^T
     W(r_ij, h_i))^-1, V_j = m_j / rho_j, stored as its upper triangle; with `velocity` (a term
-    reads GRADIENTS) also div v and the size of curl v from the same corrected gradient,
-    sum_j V_j (v_j - v_i) (x) G_ij, exact for a linear velocity field."""
+    reads GRADIENTS) also div v, the size of curl v and the whole gradient (gradv, a row per
+    entry of a 3 x 3 tensor) from the same corrected gradient, sum_j V_j (v_j - v_i) (x) G_ij,
+    exact for a linear velocity field."""
     dim = traversal.dim
     hd = " * ".join(["hinv"] * dim)
     t = [f"t{a}{b}" for a, b in _matrix_entries(dim)]
@@ -274,7 +276,7 @@ def _corrected_source(traversal, velocity):
     per_i = (["hinv = 1.0 / hh[i]", f"wnorm = sigma * {hd}"] + [f"vi{k} = v[{k}, i]" for k in range(dim) if velocity]
              + [f"{name} = 0.0" for name in t + d])
     finish = [f"{name} *= wnorm" for name in t + d] + _inverse(dim) + (_velocity_gradient(dim) if velocity else [])
-    outputs = "C, divv, curl" if velocity else "C"
+    outputs = "C, divv, curl, gradv" if velocity else "C"
     return f'''
 
 @jit_term

@@ -198,6 +198,8 @@ class ViscositySwitchConfig:
     alpha_min: float = option(0.0, as_float, non_negative)
     beta_factor: float = option(2.0, as_float, non_negative)   # beta_ij = beta_factor alpha_ij
     decay: float = option(0.1, as_float, positive)   # tau = h / (decay c)
+    # reconstructed: v_ij at the pair's midpoint from each side's gradient (needs kernel.gradient: iad)
+    velocity: str = option("pairwise", as_str, one_of("pairwise", "reconstructed"))
 
 
 @dataclass(frozen=True)

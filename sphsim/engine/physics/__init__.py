@@ -15,6 +15,11 @@ An effect module defines::
                  grad_i W(r_ij, h_i) = Fi (dx, dy, dz) and grad_i W(r_ij, h_j) = Fj (dx, dy, dz),
                  dx = x_i - x_j, w = W(r_ij, h_i), h the pair's mean smoothing length; with fixed
                  h, Fi = Fj. P_rho2 holds P_i / (Omega_i rho_i^2) (Omega = 1 with fixed h).
+  term_corrected optional, the pair term under kernel.gradient: iad (sphsim.engine.scheme):
+                 term_corrected(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm), gi and gj the
+                 corrected gradients (3-tuples) that stand for grad_i W(r_ij, h_i) and
+                 grad_i W(r_ij, h_j); P_rho2 then holds P_i / rho_i^2. A term without one keeps
+                 its term there.
   SIGNAL_SPEED   optional, True when the term's 5th value can exceed the sound speed and must
                  be tracked per pair (viscosity); otherwise the sound speed c_i stands for it
   EVOLVES_U      optional, True when the integrator must evolve u with du/dt (energy equation)

@@ -17,6 +17,8 @@ velocity_gradients driver, sphsim.engine.scheme):
 
 The pair term is Monaghan's (sphsim.engine.physics.viscosity) with alpha_ij the pair mean and
 beta_ij = beta_factor alpha_ij. alpha and the last div v are carried (snapshots, resume).
+Under `kernel.gradient: iad`, div v and curl v come from the corrected gradients (the generated
+corrected_gradients pass), exact for a linear velocity field: a rigid rotation has div v = 0.
 
 `viscosity_switch.kind: balsara` instead limits a constant alpha_max by Balsara's (1995) factor,
 alpha_i = alpha_max abs(div v) / (abs(div v) + abs(curl v) + 1e-4 c_i / h_i), with no memory: the older
@@ -28,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sphsim.engine.jit import jit, jit_term
-from sphsim.engine.physics.viscosity import monaghan, monaghan_corrected
+from sphsim.engine.physics.viscosity import monaghan, monaghan_corrected, monaghan_reconstructed
 from sphsim.errors import ConfigError
 
 STAGE = "pair"
@@ -47,19 +49,24 @@ class ViscositySwitchParams(NamedTuple):
     beta_factor: float
     decay: float
     balsara: bool
+    reconstruct: bool      # viscosity_switch.velocity: reconstructed
+    gradv: np.ndarray      # (9, N) dv_a/dx_c in row 3a + c, from the corrected pass (else empty)
 
 
 def params(scene, derived):
     if "viscosity" in scene.effects:
         raise ConfigError("effects: viscosity and viscosity_switch are two forms of one term; name one")
     cfg = scene.viscosity_switch
+    reconstruct = cfg.velocity == "reconstructed"
+    if reconstruct and scene.kernel.gradient != "iad":
+        raise ConfigError("viscosity_switch.velocity: reconstructed needs the corrected gradients; set kernel.gradient: iad")
     empty = np.zeros(0)
     return ViscositySwitchParams(alpha=empty, div_before=empty, alpha_max=cfg.alpha_max,
                                  alpha_min=cfg.alpha_min, beta_factor=cfg.beta_factor, decay=cfg.decay,
-                                 balsara=cfg.kind == "balsara")
+                                 balsara=cfg.kind == "balsara", reconstruct=reconstruct, gradv=np.zeros((9, 0)))
 
 
-def update(S, prm, divv, curl, dt, order):
+def update(S, prm, divv, curl, dt, order, gradv=None):
     """prm with each particle's alpha for this force pass (arrays re-ordered with the state by
     `order`, None where it kept its order). A first evaluation starts every alpha at alpha_min:
     started at alpha_max it decays over tau = h / (decay c), longer than a Sod run in the cold
@@ -77,6 +84,8 @@ def update(S, prm, divv, curl, dt, order):
     else:
         _switch(alpha, before, divv, curl, S.h, S.cs, dt if dt else 0.0, prm.alpha_max, prm.alpha_min,
                 prm.decay, new_alpha)
+    if gradv is not None:   # this pass's, in this state's order: nothing to carry
+        prm = prm._replace(gradv=gradv)
     return prm._replace(alpha=new_alpha, div_before=divv.copy())
 
 
@@ -125,6 +134,9 @@ def term(i, j, dx, dy, dz, w, Fi, Fj, h, S, prm):
 
 @jit_term
 def term_corrected(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm):
-    """The same with the corrected gradients (kernel.gradient: iad)."""
+    """The same with the corrected gradients (kernel.gradient: iad), v_ij reconstructed where
+    viscosity_switch.velocity says so."""
     alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
+    if prm.reconstruct:
+        return monaghan_reconstructed(i, j, dx, dy, dz, gi, gj, h, S, alpha, prm.beta_factor * alpha, prm.gradv)
     return monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, alpha, prm.beta_factor * alpha)
