@@ -9,12 +9,14 @@ eos:
   kind: ideal_gas
   gamma: 1.6666666666666667
 kernel:
-  kind: wendland_c4
+  kind: wendland_c6
   h: auto
-  h_factor: 1.3               # h = 1.3 x the kernel's eta x the spacing (32^2: L1 0.167 at 1.0, 0.116 at 1.3)
+  h_factor: 1.6               # h = 1.6 x the kernel's eta x the spacing (82 neighbours)
+  gradient: iad               # corrected gradients (IAD0): no zeroth-order error in the shear
 viscosity_switch:
   alpha_max: 1.0
-  alpha_min: 0.0
+  alpha_min: 0.2              # a floor that damps the particles' noise ...
+  velocity: reconstructed     # ... without braking the smooth flow (v_ij at the pairs' midpoints)
 time:
   t_end: 1.0
   dt: auto

@@ -28,8 +28,11 @@ class Forces:
         eos_name = scene.eos.kind if self.needs_eos else None
         self.box = getattr(derived, "box", None)   # a periodic box, or None
         periodic = self.box.axes if self.box is not None else ()
+        # an effect whose config picks another pair function (term_name) under the corrected gradients
+        names = {name: mod.term_name(scene) for name, mod in zip(term_effects(scene.effects), effects)
+                 if hasattr(mod, "term_name") and scene.kernel.gradient == "iad"}
         self.module = load_scheme_module(scene.kernel.kind, scene.dim, scene.effects, eos_name, periodic,
-                                         scene.kernel.gradient)
+                                         scene.kernel.gradient, {k: v for k, v in names.items() if v})
         self._corrected = scene.kernel.gradient == "iad"   # IAD matrices before the force pass
         self.params = [mod.params(scene, derived) for mod in effects]
         self._prepares = [(n, mod.prepare) for n, mod in enumerate(effects) if hasattr(mod, "prepare")]

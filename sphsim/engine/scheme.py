@@ -347,10 +347,12 @@ def velocity_gradients(S, {traversal.ARGS}, sigma, divv, curl):
 '''
 
 
-def generate_source(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard"):
+def generate_source(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard", term_names=None):
     """The Python source of the driver module for this combination (`periodic`: the axes of a
     periodic box, whose separations are minimum images; `gradient`: kernel.gradient, 'iad' for
-    the corrected gradients of the integral approach, IAD0 form, in the terms that have one)."""
+    the corrected gradients of the integral approach, IAD0 form, in the terms that have one;
+    `term_names`: {effect: the function its pair loop calls} where an effect's config chose
+    another than term / term_corrected, its term_name hook)."""
     kmod = kernels.kernel_module(kernel_name)
     smoothing = scheme_module(effect_names)
     names = term_effects(effect_names)
@@ -361,8 +363,9 @@ def generate_source(kernel_name, dim, effect_names, eos_name, periodic=(), gradi
                f"from {kmod.__name__} import {kernels.function_name(kmod, dim, every)} as kernel_all"]
     corrected = gradient == "iad"
     with_form = corrected_terms(terms) if corrected else []
-    imports += [f"from {mod.__name__} import {'term_corrected' if mod in with_form else 'term'} as term{n}"
-                for n, mod in enumerate(terms)]
+    chosen = dict(term_names or {})
+    imports += [f"from {mod.__name__} import {chosen.get(name, 'term_corrected' if mod in with_form else 'term')} as term{n}"
+                for n, (name, mod) in enumerate(zip(names, terms))]
     if eos_name is not None:
         imports.append(f"from {physics.eos_module(eos_name).__name__} import eos")
     if smoothing.__name__ != FIXED:
@@ -405,9 +408,9 @@ def _fingerprint(source, module_names):
     return digest.hexdigest()[:20]
 
 
-def load_scheme_module(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard"):
+def load_scheme_module(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard", term_names=None):
     """Generate (once per machine) and import the driver module for this combination."""
-    name, source = module_name(kernel_name, dim, effect_names, eos_name, periodic, gradient)
+    name, source = module_name(kernel_name, dim, effect_names, eos_name, periodic, gradient, term_names)
     if name in sys.modules:
         return sys.modules[name]
     path = cache_dir() / f"{name}.py"
@@ -422,10 +425,10 @@ def load_scheme_module(kernel_name, dim, effect_names, eos_name, periodic=(), gr
     return module
 
 
-def module_name(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard"):
+def module_name(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard", term_names=None):
     """(the driver module's name, its source): the name hashes the source and that of every
     module its code runs (sphsim.engine.scheme's docstring)."""
-    source = generate_source(kernel_name, dim, effect_names, eos_name, periodic, gradient)
+    source = generate_source(kernel_name, dim, effect_names, eos_name, periodic, gradient, term_names)
     deps = ["sphsim.engine.jit", "sphsim.engine.particles", kernels.KERNELS[kernel_name], scheme_module(effect_names).__name__]
     deps += [physics.EFFECTS[name] for name in term_effects(effect_names)]
     # and the modules a term's code calls into (USES): their edits must also give a new module

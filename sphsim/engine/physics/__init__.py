@@ -20,6 +20,9 @@ An effect module defines::
                  corrected gradients (3-tuples) that stand for grad_i W(r_ij, h_i) and
                  grad_i W(r_ij, h_j); P_rho2 then holds P_i / rho_i^2. A term without one keeps
                  its term there.
+  term_name(scene) optional: under kernel.gradient: iad, the name of another pair function of
+                 the module that the scene's config picks (or None): chosen when the loops are
+                 generated, not by a branch in them
   SIGNAL_SPEED   optional, True when the term's 5th value can exceed the sound speed and must
                  be tracked per pair (viscosity); otherwise the sound speed c_i stands for it
   EVOLVES_U      optional, True when the integrator must evolve u with du/dt (energy equation)

@@ -73,19 +73,16 @@ def monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, alpha, beta):
 
 
 @jit_term
-def monaghan_reconstructed(i, j, dx, dy, dz, gi, gj, h, S, alpha, beta, gradv):
+def monaghan_reconstructed(i, j, dx, dy, dz, gi, gj, ri, rj, h, S, alpha, beta):
     """monaghan_corrected with mu_ij from the velocities reconstructed at the pair's midpoint,
     v_ij - (phi/2) (grad v_i + grad v_j) x_ij (Rosswog 2020, MNRAS 498, 4230; Frontiere et al.
     2017), phi the van Leer limiter 4 A/(1 + A)^2 of A = (x_ij . grad v_i x_ij)/(x_ij . grad v_j x_ij):
     0 where the two slopes disagree (noise, a shock), near 1 in a smooth flow, whose linear
-    part then makes no viscosity. The heating keeps the actual v_ij, so energy stays conserved."""
+    part then makes no viscosity. ri, rj: grad v_i x_ij and grad v_j x_ij. The heating keeps the
+    actual v_ij, so energy stays conserved."""
     vx, vy, vz = S.v[0, i] - S.v[0, j], S.v[1, i] - S.v[1, j], S.v[2, i] - S.v[2, j]
-    ri0 = gradv[0, i] * dx + gradv[1, i] * dy + gradv[2, i] * dz
-    ri1 = gradv[3, i] * dx + gradv[4, i] * dy + gradv[5, i] * dz
-    ri2 = gradv[6, i] * dx + gradv[7, i] * dy + gradv[8, i] * dz
-    rj0 = gradv[0, j] * dx + gradv[1, j] * dy + gradv[2, j] * dz
-    rj1 = gradv[3, j] * dx + gradv[4, j] * dy + gradv[5, j] * dz
-    rj2 = gradv[6, j] * dx + gradv[7, j] * dy + gradv[8, j] * dz
+    ri0, ri1, ri2 = ri
+    rj0, rj1, rj2 = rj
     ni = ri0 * dx + ri1 * dy + ri2 * dz
     nj = rj0 * dx + rj1 * dy + rj2 * dz
     phi = 4.0 * ni * nj / ((ni + nj) * (ni + nj)) if ni * nj > 0.0 else 0.0

@@ -49,7 +49,6 @@ class ViscositySwitchParams(NamedTuple):
     beta_factor: float
     decay: float
     balsara: bool
-    reconstruct: bool      # viscosity_switch.velocity: reconstructed
     gradv: np.ndarray      # (9, N) dv_a/dx_c in row 3a + c, from the corrected pass (else empty)
 
 
@@ -57,13 +56,12 @@ def params(scene, derived):
     if "viscosity" in scene.effects:
         raise ConfigError("effects: viscosity and viscosity_switch are two forms of one term; name one")
     cfg = scene.viscosity_switch
-    reconstruct = cfg.velocity == "reconstructed"
-    if reconstruct and scene.kernel.gradient != "iad":
+    if cfg.velocity == "reconstructed" and scene.kernel.gradient != "iad":
         raise ConfigError("viscosity_switch.velocity: reconstructed needs the corrected gradients; set kernel.gradient: iad")
     empty = np.zeros(0)
     return ViscositySwitchParams(alpha=empty, div_before=empty, alpha_max=cfg.alpha_max,
                                  alpha_min=cfg.alpha_min, beta_factor=cfg.beta_factor, decay=cfg.decay,
-                                 balsara=cfg.kind == "balsara", reconstruct=reconstruct, gradv=np.zeros((9, 0)))
+                                 balsara=cfg.kind == "balsara", gradv=np.zeros((9, 0)))
 
 
 def update(S, prm, divv, curl, dt, order, gradv=None):
@@ -132,11 +130,28 @@ def term(i, j, dx, dy, dz, w, Fi, Fj, h, S, prm):
     return monaghan(i, j, dx, dy, dz, Fi, Fj, h, S, alpha, prm.beta_factor * alpha)
 
 
+def term_name(scene):
+    """The pair term the loops call where it is not `term` or `term_corrected`: the reconstructed
+    one, chosen when the module is generated (a branch on it in the pair loop measured 8x slower
+    for both forms: 0.26 s against 0.03 s a pass at 64^2, C6, 1 thread)."""
+    return "term_reconstructed" if scene.viscosity_switch.velocity == "reconstructed" else None
+
+
 @jit_term
 def term_corrected(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm):
-    """The same with the corrected gradients (kernel.gradient: iad), v_ij reconstructed where
-    viscosity_switch.velocity says so."""
+    """The same with the corrected gradients (kernel.gradient: iad)."""
     alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
-    if prm.reconstruct:
-        return monaghan_reconstructed(i, j, dx, dy, dz, gi, gj, h, S, alpha, prm.beta_factor * alpha, prm.gradv)
     return monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, alpha, prm.beta_factor * alpha)
+
+
+@jit_term
+def term_reconstructed(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm):
+    """The same on velocities reconstructed at the pair's midpoint (viscosity_switch.velocity:
+    reconstructed), from grad v x_ij of each side."""
+    alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
+    g = prm.gradv
+    ri = (g[0, i] * dx + g[1, i] * dy + g[2, i] * dz, g[3, i] * dx + g[4, i] * dy + g[5, i] * dz,
+          g[6, i] * dx + g[7, i] * dy + g[8, i] * dz)
+    rj = (g[0, j] * dx + g[1, j] * dy + g[2, j] * dz, g[3, j] * dx + g[4, j] * dy + g[5, j] * dz,
+          g[6, j] * dx + g[7, j] * dy + g[8, j] * dz)
+    return monaghan_reconstructed(i, j, dx, dy, dz, gi, gj, ri, rj, h, S, alpha, prm.beta_factor * alpha)
