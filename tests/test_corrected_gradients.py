@@ -15,11 +15,13 @@ from sphsim.scene.registry import derive
 import naive
 
 N = 300
+KERNEL = "wendland_c4"
 
 
 def evaluated(effects, x, v, gradient="iad", u=None, **sets):
     """(forces, the evaluated state) of the Gresho box's settings with these effects and particles."""
     scene = sphsim.load_scene("gresho", {"particles.per_side": 16, "effects": effects, "kernel.gradient": gradient,
+                                         "kernel.kind": KERNEL, "kernel.h_factor": 1.3, "viscosity_switch.velocity": "pairwise",
                                          **sets})
     derived = derive(scene)
     forces = Forces(scene, derived)
@@ -53,7 +55,7 @@ def test_the_matrices_equal_the_pair_sum(variable_h):
     effects = ["pressure", "viscosity_switch", "energy"] + (["variable_h"] if variable_h else [])
     forces, S = evaluated(effects, *random_state(3))
     S, C, _, _, _ = corrected_pass(forces, S)
-    reference = naive.iad_matrices(S.x, S.m, S.rho, S.h, "wendland_c4", 2, forces.box.period)
+    reference = naive.iad_matrices(S.x, S.m, S.rho, S.h, KERNEL, 2, forces.box.period)
     np.testing.assert_allclose(C, reference, rtol=0, atol=1e-12 * np.abs(reference).max())
 
 
@@ -84,7 +86,7 @@ def test_forces_equal_the_iad0_pair_sum_and_conserve_momentum_and_energy(variabl
     effects = ["pressure", "viscosity", "energy"] + (["variable_h"] if variable_h else [])
     forces, S = evaluated(effects, *random_state(5))
     scene = sphsim.load_scene("gresho", {"particles.per_side": 16})
-    acc, dudt = naive.iad_terms(S.x, S.v, S.m, S.rho, S.P, S.cs, S.h, "wendland_c4", 2, scene.viscosity.alpha,
+    acc, dudt = naive.iad_terms(S.x, S.v, S.m, S.rho, S.P, S.cs, S.h, KERNEL, 2, scene.viscosity.alpha,
                                 scene.viscosity.beta, forces.box.period)
     np.testing.assert_allclose(S.a, acc, rtol=0, atol=1e-12 * np.abs(acc).max())
     np.testing.assert_allclose(S.dudt, dudt, rtol=0, atol=1e-12 * np.abs(dudt).max())
@@ -132,12 +134,12 @@ def reconstructed_viscosity(S, alpha, beta, period):
     """O(N^2) reference of the viscosity on reconstructed velocities (viscosity.monaghan_reconstructed)."""
     x, v, m, rho, h, cs = S.x, S.v, S.m, S.rho, S.h, S.cs
     dx, r = naive.pair_geometry(x, 2, period)
-    G_i = naive.iad_gradients(x, m, rho, h, "wendland_c4", 2, period)
-    C = naive.iad_matrices(x, m, rho, h, "wendland_c4", 2, period)
+    G_i = naive.iad_gradients(x, m, rho, h, KERNEL, 2, period)
+    C = naive.iad_matrices(x, m, rho, h, KERNEL, 2, period)
     dv = v[:2, :, None] - v[:2, None, :]
     grad = np.empty((x.shape[1], 2, 2))   # grad v_i = (sum_j V_j (v_j - v_i) (x_j - x_i)^T W_ij) C_i
     for i in range(x.shape[1]):
-        w, _ = naive.kernel_values("wendland_c4", 2, r[i], h[i])
+        w, _ = naive.kernel_values(KERNEL, 2, r[i], h[i])
         grad[i] = np.einsum("j,aj,bj->ab", m / rho * w, dv[:, i], dx[:, i]) @ C[i]
     ri, rj = np.einsum("iac,cij->aij", grad, dx), np.einsum("jac,cij->aij", grad, dx)
     ni, nj = (ri * dx).sum(axis=0), (rj * dx).sum(axis=0)
@@ -180,6 +182,6 @@ def test_the_reconstructed_viscosity_leaves_a_linear_flow_alone():
 
 
 def test_reconstruction_without_the_corrected_gradients_is_one_clear_error():
-    scene = sphsim.load_scene("gresho", {"viscosity_switch.velocity": "reconstructed"})
+    scene = sphsim.load_scene("gresho", {"viscosity_switch.velocity": "reconstructed", "kernel.gradient": "standard"})
     with pytest.raises(sphsim.ConfigError, match="kernel.gradient: iad"):
         Forces(scene, derive(scene))

@@ -28,7 +28,8 @@ def gradient_reference(x, v, m, rho, h, kernel, dim, period):
 @pytest.mark.parametrize("variable_h", [False, True])
 def test_velocity_gradients_equal_the_pair_sum(variable_h):
     effects = ["pressure", "viscosity_switch", "energy"] + (["variable_h"] if variable_h else [])
-    scene = sphsim.load_scene("gresho", {"particles.per_side": 16, "effects": effects})
+    scene = sphsim.load_scene("gresho", {"particles.per_side": 16, "effects": effects, "kernel.gradient": "standard",
+                                         "viscosity_switch.velocity": "pairwise"})
     derived = derive(scene)
     forces = Forces(scene, derived)
     rng = np.random.default_rng(2)
