@@ -46,12 +46,13 @@ def test_the_readme_quotes_the_hard_cases_table():
     readme = (ROOT / "README.md").read_text()
     sedov = rows[("sedov_2d", 128, "shock radius")]
     noh = rows[("noh", 128, "post-shock density")]
-    small, large = rows[("gresho", 32, "L1 v_phi")], rows[("gresho", 64, "L1 v_phi")]
+    small, large, largest = (rows[("gresho", n, "L1 v_phi")] for n in (32, 64, 128))
     assert (f"2D Sedov shock radius within {float(sedov['error']):.2%} at 128^2 ({float(sedov['wall_s']):.1f} s)"
             in readme)
     assert f"2D Noh post-shock density {float(noh['sph']):.2f} of 16 at 128^2 ({float(noh['wall_s']):.1f} s)" in readme
     assert f"Gresho L1(v_phi) {float(small['sph']):.4f} at 32^2 in {float(small['wall_s']):.1f} s" in readme
-    assert f"{float(large['sph']):.4f} at 64^2" in readme
+    assert f"{float(large['sph']):.4f} at 64^2 in {float(large['wall_s']):.1f} s" in readme
+    assert f"{float(largest['sph']):.4f} at 128^2" in readme
 
 
 def test_hard_cases_reports_the_shipped_table_beside_pysph(monkeypatch, capsys):
