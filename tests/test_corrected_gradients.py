@@ -39,15 +39,34 @@ def random_state(seed, lo=0.0, hi=1.0):
     return x, v
 
 
-def corrected_pass(forces, S):
-    """(S re-evaluated, C as (N, 2, 2), div v, |curl v|, grad v as (N, 2, 2)) from the generated
-    corrected_gradients."""
+def corrected_pass(forces, S, dim=2):
+    """(S re-evaluated, C as (N, dim, dim), div v, |curl v|, grad v as (N, dim, dim)) from the
+    generated corrected_gradients (C stores its upper triangle, a row per entry)."""
     S, geometry = forces.smoothing.density(forces.module, S, (), None)
     n = S.m.size
-    C, divv, curl, gradv = np.empty((3, n)), np.empty(n), np.empty(n), np.zeros((9, n))
+    C, divv, curl, gradv = np.empty((dim * (dim + 1) // 2, n)), np.empty(n), np.empty(n), np.zeros((9, n))
     forces.module.corrected_gradients(S, *geometry[:forces._structure], forces._sigma, C, divv, curl, gradv)
-    full = np.stack([np.stack([C[0], C[1]], -1), np.stack([C[1], C[2]], -1)], -2)
-    return S, full, divv, curl, gradv.reshape(3, 3, n)[:2, :2].transpose(2, 0, 1)
+    full = np.empty((n, dim, dim))
+    for row, (a, b) in enumerate((a, b) for a in range(dim) for b in range(a, dim)):
+        full[:, a, b] = full[:, b, a] = C[row]
+    return S, full, divv, curl, gradv.reshape(3, 3, n)[:dim, :dim].transpose(2, 0, 1)
+
+
+# A scene of each dimension to take the loops from, with an h that gives a random set of N
+# particles in the middle of the box a few dozen neighbours or more (1D: the Sod tube, open; 3D:
+# the Sedov box)
+SCENES = {1: ("sod", {"kernel.h": 0.05}), 3: ("sedov", {"kernel.h": 0.15, "particles.per_side": 8})}
+
+
+def evaluated_in(dim, effects, x, v):
+    """(forces, the evaluated state) in `dim` dimensions, with the corrected gradients."""
+    if dim == 2:
+        return evaluated(effects, x, v)
+    name, sets = SCENES[dim]
+    scene = sphsim.load_scene(name, {**sets, "effects": effects, "kernel.kind": KERNEL, "kernel.gradient": "iad"})
+    derived = derive(scene)
+    forces = Forces(scene, derived)
+    return forces, forces(new_particles(x, v, np.full(N, 1.0 / N), derived.h, u=np.linspace(1.0, 3.0, N)))
 
 
 @pytest.mark.parametrize("variable_h", [False, True])
@@ -59,20 +78,33 @@ def test_the_matrices_equal_the_pair_sum(variable_h):
     np.testing.assert_allclose(C, reference, rtol=0, atol=1e-12 * np.abs(reference).max())
 
 
-@pytest.mark.parametrize("variable_h", [False, True])
-def test_a_linear_velocity_field_has_its_exact_divergence_and_curl(variable_h):
-    """v = A x + b on a disordered set (inside the box, so no images): the corrected div v and
-    curl v are A's trace and A10 - A01 to round-off; the standard gradient's are not."""
+@pytest.mark.parametrize("dim, variable_h", [(1, False), (2, False), (2, True), (3, False), (3, True)])
+def test_a_linear_velocity_field_has_its_exact_gradient(dim, variable_h):
+    """v = A x + b on a disordered set (in the middle of the box, so no images): the corrected
+    grad v is A, div v its trace and curl v its antisymmetric part, to round-off, in 1D, 2D, 3D."""
     effects = ["pressure", "viscosity_switch", "energy"] + (["variable_h"] if variable_h else [])
+    rng = np.random.default_rng(4)
+    x = np.zeros((3, N))
+    x[:dim] = rng.uniform(0.25, 0.75, (dim, N)) - (0.5 if dim == 3 else 0.0)
+    A = np.array([[0.7, -1.9, 0.5], [2.3, -0.4, 1.2], [-0.6, 0.8, 0.3]])[:dim, :dim]
+    v = np.zeros_like(x)
+    v[:dim] = A @ x[:dim] + np.array([[0.3], [-1.1], [0.2]])[:dim]
+    forces, S = evaluated_in(dim, effects, x, v)
+    S, _, divv, curl, gradv = corrected_pass(forces, S, dim)
+    tol = 1e-12 * np.abs(A).max()
+    np.testing.assert_allclose(gradv, np.broadcast_to(A, gradv.shape), rtol=0, atol=tol)
+    np.testing.assert_allclose(divv, np.trace(A), rtol=0, atol=tol)
+    spin = A - A.T
+    np.testing.assert_allclose(curl, np.sqrt((spin[np.triu_indices(dim, 1)] ** 2).sum()), rtol=0, atol=tol)
+
+
+def test_the_standard_gradient_of_a_linear_field_is_not_exact():
+    """The same set with the standard gradient: its zeroth-order error, which the correction removes."""
+    effects = ["pressure", "viscosity_switch", "energy"]
     x, _ = random_state(4, 0.25, 0.75)
     A = np.array([[0.7, -1.9], [2.3, -0.4]])
     v = np.zeros_like(x)
-    v[:2] = A @ x[:2] + np.array([[0.3], [-1.1]])
-    forces, S = evaluated(effects, x, v)
-    S, _, divv, curl, gradv = corrected_pass(forces, S)
-    np.testing.assert_allclose(gradv, np.broadcast_to(A, gradv.shape), rtol=0, atol=1e-12 * np.abs(A).max())
-    np.testing.assert_allclose(divv, np.trace(A), rtol=0, atol=1e-12 * np.abs(A).max())
-    np.testing.assert_allclose(curl, abs(A[1, 0] - A[0, 1]), rtol=0, atol=1e-12 * np.abs(A).max())
+    v[:2] = A @ x[:2]
     standard, S = evaluated(effects, x, v, gradient="standard")
     S, geometry = standard.smoothing.density(standard.module, S, (), None)
     divv = np.empty(N)
