@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numba
 
-from sphsim.engine import kernels, physics
+from sphsim.engine import corrected, kernels, physics
 from sphsim.engine.smoothing import FIXED, scheme_module
 
 _HEADER = '''\
@@ -157,14 +157,18 @@ def term_effects(effect_names):
     return sorted(name for name in effect_names if name not in physics.SMOOTHING_EFFECTS)
 
 
-def _accelerations_source(traversal, terms, eos_name, pieces):
+def _accelerations_source(traversal, terms, eos_name, pieces, iad=False):
     dim = traversal.dim
     dx_args = ", ".join([f"dx{k}" for k in range(dim)] + ["0.0"] * (3 - dim))
     pair_calls, particle_calls, prm_args, signals = [], [], "", False
+    if iad:   # the IAD matrices C (corrected_gradients) come after the scheme's arguments
+        pieces = corrected.pair_pieces(pieces, dim)
     for n, mod in enumerate(terms):
         prm_args += f", prm{n}"
         if mod.STAGE == "pair":
             args = f"i, j, {dx_args}, w, {pieces['gradients']}, h, S, prm{n}"
+            if iad and hasattr(mod, "term_corrected"):
+                args = f"i, j, {dx_args}, w, {pieces['gradients']}, {pieces['corrected']}, h, S, prm{n}"
             signal = _SIGNAL if getattr(mod, "SIGNAL_SPEED", False) else ""
             signals = signals or bool(signal)
             pair_calls.append(_ACCUMULATE.format(fn=f"term{n}", args=args) + signal)
@@ -235,9 +239,12 @@ def velocity_gradients(S, {traversal.ARGS}, sigma, divv, curl):
 '''
 
 
-def generate_source(kernel_name, dim, effect_names, eos_name, periodic=()):
+def generate_source(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard", term_names=None):
     """The Python source of the driver module for this combination (`periodic`: the axes of a
-    periodic box, whose separations are minimum images)."""
+    periodic box, whose separations are minimum images; `gradient`: kernel.gradient, 'iad' for
+    the corrected gradients of the integral approach, IAD0 form, in the terms that have one;
+    `term_names`: {effect: the function its pair loop calls} where an effect's config chose
+    another than term / term_corrected, its term_name hook)."""
     kmod = kernels.kernel_module(kernel_name)
     smoothing = scheme_module(effect_names)
     names = term_effects(effect_names)
@@ -246,20 +253,28 @@ def generate_source(kernel_name, dim, effect_names, eos_name, periodic=()):
     # kernel_all is then the kernel's branch-free form where it has one (else the same function)
     imports = [f"from {kmod.__name__} import {kernels.function_name(kmod, dim)} as kernel",
                f"from {kmod.__name__} import {kernels.function_name(kmod, dim, every)} as kernel_all"]
-    imports += [f"from {mod.__name__} import term as term{n}" for n, mod in enumerate(terms)]
+    iad = gradient == "iad"
+    with_form = corrected.corrected_terms(terms) if iad else []
+    chosen = dict(term_names or {})
+    imports += [f"from {mod.__name__} import {chosen.get(name, 'term_corrected' if mod in with_form else 'term')} as term{n}"
+                for n, (name, mod) in enumerate(zip(names, terms))]
     if eos_name is not None:
         imports.append(f"from {physics.eos_module(eos_name).__name__} import eos")
     if smoothing.__name__ != FIXED:
         imports.append(f"from {smoothing.__name__} import newton_update")
     pairs = traversal(smoothing, dim, periodic)
     box = f", periodic axes={list(pairs.periodic)}" if pairs.periodic else ""
+    box += ", gradient=iad" if iad else ""
     source = _HEADER.format(kernel=kernel_name, dim=dim, effects=names, smoothing=smoothing.__name__,
                             box=box, imports="\n".join(imports))
     source += smoothing.density_source(dim, pairs)
-    if eos_name is not None:
-        source += _EOS.format(omega=smoothing.OMEGA)
-    source += _accelerations_source(pairs, terms, eos_name, smoothing.pair_source(dim))
-    if any(getattr(mod, "GRADIENTS", False) for mod in terms):
+    if eos_name is not None:   # Omega is the standard gradient's grad-h term: none with IAD's
+        source += _EOS.format(omega="" if iad else smoothing.OMEGA)
+    source += _accelerations_source(pairs, terms, eos_name, smoothing.pair_source(dim), iad)
+    velocity = any(getattr(mod, "GRADIENTS", False) for mod in terms)
+    if iad:
+        source += corrected.gradients_source(pairs, velocity, BLOCK)
+    elif velocity:
         source += _gradients_source(pairs)
     return source
 
@@ -285,9 +300,9 @@ def _fingerprint(source, module_names):
     return digest.hexdigest()[:20]
 
 
-def load_scheme_module(kernel_name, dim, effect_names, eos_name, periodic=()):
+def load_scheme_module(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard", term_names=None):
     """Generate (once per machine) and import the driver module for this combination."""
-    name, source = module_name(kernel_name, dim, effect_names, eos_name, periodic)
+    name, source = module_name(kernel_name, dim, effect_names, eos_name, periodic, gradient, term_names)
     if name in sys.modules:
         return sys.modules[name]
     path = cache_dir() / f"{name}.py"
@@ -302,10 +317,10 @@ def load_scheme_module(kernel_name, dim, effect_names, eos_name, periodic=()):
     return module
 
 
-def module_name(kernel_name, dim, effect_names, eos_name, periodic=()):
+def module_name(kernel_name, dim, effect_names, eos_name, periodic=(), gradient="standard", term_names=None):
     """(the driver module's name, its source): the name hashes the source and that of every
     module its code runs (sphsim.engine.scheme's docstring)."""
-    source = generate_source(kernel_name, dim, effect_names, eos_name, periodic)
+    source = generate_source(kernel_name, dim, effect_names, eos_name, periodic, gradient, term_names)
     deps = ["sphsim.engine.jit", "sphsim.engine.particles", kernels.KERNELS[kernel_name], scheme_module(effect_names).__name__]
     deps += [physics.EFFECTS[name] for name in term_effects(effect_names)]
     # and the modules a term's code calls into (USES): their edits must also give a new module

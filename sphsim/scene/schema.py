@@ -198,6 +198,8 @@ class ViscositySwitchConfig:
     alpha_min: float = option(0.0, as_float, non_negative)
     beta_factor: float = option(2.0, as_float, non_negative)   # beta_ij = beta_factor alpha_ij
     decay: float = option(0.1, as_float, positive)   # tau = h / (decay c)
+    # reconstructed: v_ij at the pair's midpoint from each side's gradient (needs kernel.gradient: iad)
+    velocity: str = option("pairwise", as_str, one_of("pairwise", "reconstructed"))
 
 
 @dataclass(frozen=True)
@@ -241,6 +243,8 @@ class KernelConfig:
     # Target mean neighbours inside the support (sphsim/scene/resolution.py); over h and h_factor.
     neighbours: object = option(UNSET, as_neighbours, lambda x: None if x in (AUTO, UNSET) or x >= 2
                                 else "must be at least 2, 'auto' or 'none'")
+    # How the momentum and energy equations take the kernel's gradient (sphsim.engine.scheme)
+    gradient: str = option("standard", as_str, one_of("standard", "iad"))
 
 
 @dataclass(frozen=True)

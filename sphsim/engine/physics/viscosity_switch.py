@@ -17,6 +17,8 @@ velocity_gradients driver, sphsim.engine.scheme):
 
 The pair term is Monaghan's (sphsim.engine.physics.viscosity) with alpha_ij the pair mean and
 beta_ij = beta_factor alpha_ij. alpha and the last div v are carried (snapshots, resume).
+Under `kernel.gradient: iad`, div v and curl v come from the corrected gradients (the generated
+corrected_gradients pass), exact for a linear velocity field: a rigid rotation has div v = 0.
 
 `viscosity_switch.kind: balsara` instead limits a constant alpha_max by Balsara's (1995) factor,
 alpha_i = alpha_max abs(div v) / (abs(div v) + abs(curl v) + 1e-4 c_i / h_i), with no memory: the older
@@ -28,7 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sphsim.engine.jit import jit, jit_term
-from sphsim.engine.physics.viscosity import monaghan
+from sphsim.engine.physics.viscosity import monaghan, monaghan_corrected, monaghan_reconstructed
 from sphsim.errors import ConfigError
 
 STAGE = "pair"
@@ -47,19 +49,22 @@ class ViscositySwitchParams(NamedTuple):
     beta_factor: float
     decay: float
     balsara: bool
+    gradv: np.ndarray      # (9, N) dv_a/dx_c in row 3a + c, from the corrected pass (else empty)
 
 
 def params(scene, derived):
     if "viscosity" in scene.effects:
         raise ConfigError("effects: viscosity and viscosity_switch are two forms of one term; name one")
     cfg = scene.viscosity_switch
+    if cfg.velocity == "reconstructed" and scene.kernel.gradient != "iad":
+        raise ConfigError("viscosity_switch.velocity: reconstructed needs the corrected gradients; set kernel.gradient: iad")
     empty = np.zeros(0)
     return ViscositySwitchParams(alpha=empty, div_before=empty, alpha_max=cfg.alpha_max,
                                  alpha_min=cfg.alpha_min, beta_factor=cfg.beta_factor, decay=cfg.decay,
-                                 balsara=cfg.kind == "balsara")
+                                 balsara=cfg.kind == "balsara", gradv=np.zeros((9, 0)))
 
 
-def update(S, prm, divv, curl, dt, order):
+def update(S, prm, divv, curl, dt, order, gradv=None):
     """prm with each particle's alpha for this force pass (arrays re-ordered with the state by
     `order`, None where it kept its order). A first evaluation starts every alpha at alpha_min:
     started at alpha_max it decays over tau = h / (decay c), longer than a Sod run in the cold
@@ -77,6 +82,8 @@ def update(S, prm, divv, curl, dt, order):
     else:
         _switch(alpha, before, divv, curl, S.h, S.cs, dt if dt else 0.0, prm.alpha_max, prm.alpha_min,
                 prm.decay, new_alpha)
+    if gradv is not None:   # this pass's, in this state's order: nothing to carry
+        prm = prm._replace(gradv=gradv)
     return prm._replace(alpha=new_alpha, div_before=divv.copy())
 
 
@@ -121,3 +128,30 @@ def term(i, j, dx, dy, dz, w, Fi, Fj, h, S, prm):
     """-m_j Pi_ij grad_i W_ij with alpha_ij = (alpha_i + alpha_j)/2 (and its heating)."""
     alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
     return monaghan(i, j, dx, dy, dz, Fi, Fj, h, S, alpha, prm.beta_factor * alpha)
+
+
+def term_name(scene):
+    """The pair term the loops call where it is not `term` or `term_corrected`: the reconstructed
+    one, chosen when the module is generated (a branch on it in the pair loop measured 8x slower
+    for both forms: 0.26 s against 0.03 s a pass at 64^2, C6, 1 thread)."""
+    return "term_reconstructed" if scene.viscosity_switch.velocity == "reconstructed" else None
+
+
+@jit_term
+def term_corrected(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm):
+    """The same with the corrected gradients (kernel.gradient: iad)."""
+    alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
+    return monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, alpha, prm.beta_factor * alpha)
+
+
+@jit_term
+def term_reconstructed(i, j, dx, dy, dz, w, Fi, Fj, gi, gj, h, S, prm):
+    """The same on velocities reconstructed at the pair's midpoint (viscosity_switch.velocity:
+    reconstructed), from grad v x_ij of each side."""
+    alpha = 0.5 * (prm.alpha[i] + prm.alpha[j])
+    g = prm.gradv
+    ri = (g[0, i] * dx + g[1, i] * dy + g[2, i] * dz, g[3, i] * dx + g[4, i] * dy + g[5, i] * dz,
+          g[6, i] * dx + g[7, i] * dy + g[8, i] * dz)
+    rj = (g[0, j] * dx + g[1, j] * dy + g[2, j] * dz, g[3, j] * dx + g[4, j] * dy + g[5, j] * dz,
+          g[6, j] * dx + g[7, j] * dy + g[8, j] * dz)
+    return monaghan_reconstructed(i, j, dx, dy, dz, gi, gj, ri, rj, h, S, alpha, prm.beta_factor * alpha)
