@@ -95,22 +95,24 @@ def accuracy(n, sample_size, seed=0):
 
 
 def cost(n):
-    """One tree evaluation (default settings, with the softening correction) against one hydro
-    evaluation of the same particles (density + h + forces, no gravity)."""
+    """One force evaluation of the polytrope (pressure, self-gravity, variable h: density, h,
+    forces, the tree walk and the softening correction in the force loop) against the same
+    evaluation without self-gravity: the difference is what gravity costs."""
     import sphsim
     from sphsim.engine.forces import Forces
-    from sphsim.engine.gravity import Field
     from sphsim.scene.registry import derive
 
-    scene, _, S, _ = star(n)
+    scene, derived, S, _ = star(n)
     hydro = sphsim.load_scene("polytrope", {"particles.n": n, "effects": ["pressure", "self_gravity", "variable_h"]})
-    forces = Forces(hydro, derive(hydro))
-    forces._fields, forces._gravity = [], None   # the same evaluation with gravity taken out
-    state = S.__class__(*[a.copy() for a in S])
-    hydro_s = timed(lambda: forces(state))
-    field = Field(scene.kernel.kind, scene.gravity.G, scene.gravity.opening_angle)
-    gravity_s = timed(lambda: field(S.x, S.m, S.h, S.ids, S.rho, S.omega))
-    row = dict(n=n, gravity_s=gravity_s, hydro_s=hydro_s, ratio=gravity_s / hydro_s)
+    with_gravity = Forces(hydro, derived)
+    without = Forces(hydro, derived)
+    copy = lambda: S.__class__(*[a.copy() for a in S])
+    state_a, state_b = copy(), copy()
+    without(state_b)   # its field once, then never again: the loops run as with gravity, the walk not
+    without._fill_fields = lambda state: None
+    total_s = timed(lambda: with_gravity(state_a))
+    hydro_s = timed(lambda: without(state_b))
+    row = dict(n=n, gravity_s=total_s - hydro_s, hydro_s=hydro_s, ratio=(total_s - hydro_s) / hydro_s)
     print(json.dumps(row), flush=True)
     return row
 

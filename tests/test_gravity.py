@@ -135,22 +135,35 @@ def correction_reference(x, m, h, rho, omega, G=1.0):
 
 @pytest.mark.parametrize("method", ["direct", "tree"])
 def test_variable_h_softening_correction_equals_the_pair_sum(method):
-    x, rng = ball(400, seed=4)
-    m = np.full(400, 1 / 400)
-    h = rng.uniform(0.1, 0.3, 400)
-    rho, omega = rng.uniform(0.1, 0.4, 400), rng.uniform(0.9, 1.2, 400)
-    field = Field("cubic_spline", 1.0, 0.5, method)
-    plain = field(x, m, h, np.arange(1, 401))
-    corrected = field(x, m, h, np.arange(1, 401), rho, omega)
-    expected = correction_reference(x, m, h, rho, omega)
-    np.testing.assert_allclose(corrected.acc - plain.acc, expected, rtol=1e-5, atol=1e-6 * np.abs(expected).max())
+    """Under variable h the force loop adds the correction (physics.self_gravity_softening):
+    the accelerations with self_gravity minus those without are the field plus the O(N^2)
+    correction, at the h, rho and Omega the evaluation solved."""
+    from sphsim.engine.forces import Forces
+    from sphsim.scene.registry import derive, scene_module
+
+    import sphsim
+
+    sets = {"particles.n": 400, "kernel.kind": "cubic_spline", "gravity.method": method}
+    with_it = sphsim.load_scene("polytrope", {**sets, "effects": ["pressure", "self_gravity", "variable_h"]})
+    without = sphsim.load_scene("polytrope", {**sets, "effects": ["pressure", "variable_h"]})
+    derived = derive(with_it)
+    S0, _ = scene_module("polytrope").initial_state(with_it, derived, relax=None)
+    S0.x[:] += np.random.default_rng(4).normal(0.0, 0.01, S0.x.shape)   # not a lattice: every term counts
+    a = Forces(with_it, derived)(S0.__class__(*[v.copy() for v in S0]))
+    b = Forces(without, derived)(S0.__class__(*[v.copy() for v in S0]))
+    a_acc, b_acc = a.a[:, a.ids.argsort()], b.a[:, b.ids.argsort()]
+    S = a.__class__(*[v[..., a.ids.argsort()] for v in a])
+    field = Field("cubic_spline", 1.0, 0.5, method)(S.x, S.m, S.h, S.ids).acc
+    expected = field + correction_reference(S.x, S.m, S.h, S.rho, S.omega)
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(a_acc - b_acc, expected, rtol=1e-6, atol=1e-9 * scale)
+    assert np.abs(correction_reference(S.x, S.m, S.h, S.rho, S.omega)).max() > 0.01 * scale   # it matters
 
 
 def test_field_is_the_same_bits_for_any_thread_count_and_input_order():
     n = 3000
     x, rng = ball(n, seed=5)
     m, h, ids = rng.uniform(0.5, 1.5, n) / n, rng.uniform(0.03, 0.1, n), np.arange(1, n + 1)
-    rho, omega = rng.uniform(0.1, 0.4, n), rng.uniform(0.9, 1.2, n)
     perm = rng.permutation(n)
     before = numba.get_num_threads()
     try:
@@ -159,8 +172,8 @@ def test_field_is_the_same_bits_for_any_thread_count_and_input_order():
             results = []
             for threads in (1, 2):
                 numba.set_num_threads(threads)
-                results.append(field(x, m, h, ids, rho, omega))
-            shuffled = field(x[:, perm], m[perm], h[perm], ids[perm], rho[perm], omega[perm])
+                results.append(field(x, m, h, ids))
+            shuffled = field(x[:, perm], m[perm], h[perm], ids[perm])
             for a, b in zip(results[0], results[1]):
                 assert a.tobytes() == b.tobytes(), method
             for a, b in zip(results[1], shuffled):

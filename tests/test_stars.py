@@ -139,3 +139,12 @@ def test_the_free_fall_limit_is_among_the_step_limits():
     forces = Forces(scene, derived)
     S = forces(S)
     assert forces.max_dt(0.25) == pytest.approx(0.25 / np.sqrt(2.0 * S.rho.max()), rel=1e-12)
+
+
+def test_the_softening_correction_is_not_named_but_comes_with_variable_h():
+    from sphsim.engine.scheme import term_effects
+
+    with pytest.raises(sphsim.ConfigError, match="comes with self_gravity and variable_h"):
+        sphsim.load_scene("polytrope", {"effects": ["pressure", "self_gravity", "self_gravity_softening"]})
+    assert "self_gravity_softening" in term_effects(["pressure", "self_gravity", "variable_h"])
+    assert "self_gravity_softening" not in term_effects(["pressure", "self_gravity"])

@@ -43,7 +43,6 @@ class Forces:
         # effects whose field the gravity seam computes (self-gravity): imported only where named
         self._fields = [(n, mod) for n, mod in enumerate(effects) if getattr(mod, "FIELD", False)]
         self._gravity = _gravity_field(scene) if self._fields else None
-        self._gravity_corrected = "variable_h" in scene.effects
         self._potentials = [(mod.potential_energy, n) for n, mod in enumerate(effects)
                             if hasattr(mod, "potential_energy")]
         self._max_dts = [(mod.max_dt, n) for n, mod in enumerate(effects) if hasattr(mod, "max_dt")]
@@ -86,8 +85,7 @@ class Forces:
 
     def _fill_fields(self, S):
         t0 = perf_counter()
-        # under variable h the field carries the softening correction, which reads rho and Omega
-        field = self._gravity(S.x, S.m, S.h, S.ids, *((S.rho, S.omega) if self._gravity_corrected else ()))
+        field = self._gravity(S.x, S.m, S.h, S.ids)
         for n, mod in self._fields:
             self.params[n] = mod.fill(self.params[n], field, S)
         self.timings["gravity"] += perf_counter() - t0

@@ -154,7 +154,8 @@ def traversal(smoothing, dim, periodic=()):
 def term_effects(effect_names):
     """The effects that add terms to the force loop, in canonical (alphabetical) order: the order
     a scene lists them in changes neither the generated module nor the bits of its results."""
-    return sorted(name for name in effect_names if name not in physics.SMOOTHING_EFFECTS)
+    named = [name for name in effect_names if name not in physics.SMOOTHING_EFFECTS]
+    return sorted(named + physics.derived_effects(effect_names))
 
 
 def _accelerations_source(traversal, terms, eos_name, pieces, iad=False):

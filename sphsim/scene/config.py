@@ -256,6 +256,9 @@ def _check_names(scene):
     _check_name("eos.kind", scene.eos.kind, physics.EOS)
     for name in scene.effects:
         _check_name("effects", name, physics.EFFECTS)
+        if name in physics.DERIVED_EFFECTS:
+            raise ConfigError(f"effects: {name} is not named: it comes with "
+                              f"{' and '.join(physics.DERIVED_EFFECTS[name])}")
     if len(set(scene.effects)) != len(scene.effects):
         raise ConfigError(f"effects: listed twice: {list(scene.effects)}")
 

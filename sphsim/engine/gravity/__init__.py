@@ -4,7 +4,6 @@ O(N^2) sum (the `self_gravity` effect, sphsim.engine.physics.self_gravity, reads
   softening.py   the field of one particle spread as the kernel: tabulated for any kernel
   moments.py     mass, centre of mass and quadrupole on the kd-tree's nodes
   walk.py        the group walk (Barnes-Hut, geometric b_max criterion) and the direct sum
-  correction.py  variable h's softening correction (Price & Monaghan 2007)
 
 May import: the kernels, the kd-tree (sphsim.engine.neighbours.tree) and sphsim.engine.jit;
 not the physics terms, the smoothing schemes or the loops (import-linter contracts).
@@ -13,7 +12,6 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sphsim.engine.gravity.correction import correction, zeta_over_omega
 from sphsim.engine.gravity.moments import node_moments
 from sphsim.engine.gravity.softening import softening_tables
 from sphsim.engine.gravity.walk import direct_field, tree_field
@@ -27,12 +25,12 @@ LEAF_SIZE = 16
 class FieldResult(NamedTuple):
     acc: np.ndarray    # (3, N) accelerations
     phi: np.ndarray    # (N,) potential per unit mass (negative), self-interaction left out
-    dphi: np.ndarray   # (N,) G sum_j m_j d phi_ij(h_i) / dh_i over i's softened neighbours
+    dphi: np.ndarray   # (N,) G sum_j m_j d phi_ij(h_i) / dh_i over i's softened neighbours (what
+                       # variable h's softening correction reads: physics.self_gravity_softening)
 
 
 class Field:
-    """Callable: (x (3, N), m, h, ids[, rho, omega]) -> FieldResult, in the order the arrays came in.
-    With rho and omega (variable h), the accelerations include the softening correction.
+    """Callable: (x (3, N), m, h, ids) -> FieldResult, in the order the arrays came in.
 
     method "tree" walks a kd-tree built over the positions (particles in a leaf ordered by ID,
     so the sums depend on the particles, not on the order they came in: a resumed run gets the
@@ -43,8 +41,8 @@ class Field:
         self.soft = softening_tables(kernel_name)
         self.G, self.theta, self.method, self.leaf_size = float(G), float(opening_angle), method, leaf_size
 
-    def __call__(self, x, m, h, ids, rho=None, omega=None):
-        # The direct sum walks a one-leaf "tree" for the correction: everything is near.
+    def __call__(self, x, m, h, ids):
+        # the direct sum sums a one-leaf "tree": particles by ID, whatever order they came in
         tree = build_tree(x, 3, ids, leaf_size=self.leaf_size if self.method == "tree" else m.size + 1)
         order = tree.order
         xt, mt, ht = np.ascontiguousarray(x[:, order]), m[order], h[order]
@@ -59,10 +57,6 @@ class Field:
         acc *= self.G
         phi *= self.G
         dphi *= self.G
-        if rho is not None:
-            z = zeta_over_omega(ht, rho[order], omega[order], dphi)
-            correction(tree.child, tree.start, tree.end, tree.leaves, mom.lo, mom.hi, mom.hmax, xt, mt, ht, z,
-                       self.soft, 2 * tree.depth + 4, acc)
         return FieldResult(acc=_scattered(acc, order), phi=_scattered(phi, order), dphi=_scattered(dphi, order))
 
 

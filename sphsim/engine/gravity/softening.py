@@ -9,9 +9,8 @@ M(q) = 4 pi SIGMA int_0^q f(s) s^2 ds, and per unit G m:
   potential     -(1/h) P(q),                 P(q) = 1/S + int_q^S M(s)/s^2 ds   (1/q for q >= S)
   d phi / dh    (1/h^2) D(q),                D(q) = P(q) - M(q)/q   (0 for q >= S)
 
-D is what the softening correction of variable h needs (Price & Monaghan 2007, their zeta), with
-the kernel's gradient factor SIGMA f'(q)/q, tabulated beside them so that the correction's pair
-loop reads a table instead of calling the kernel through a function pointer.
+D is what the softening correction of variable h needs (Price & Monaghan 2007, their zeta:
+sphsim.engine.physics.self_gravity_softening).
 
 Every kernel gets the same treatment: F, P and D are tabulated once per run on TABLE_SIZE
 intervals of [0, S] and read by linear interpolation (relative error ~1e-7; tests/test_gravity.py
@@ -36,7 +35,7 @@ class Softening(NamedTuple):
     force: np.ndarray   # F at q = k step, k = 0 .. TABLE_SIZE
     potential: np.ndarray   # P
     dh: np.ndarray      # D
-    table: np.ndarray   # (TABLE_SIZE + 2, 4): F, P, D and G side by side (one index, one cache line a read)
+    table: np.ndarray   # (TABLE_SIZE + 2, 3): F, P and D side by side (one index, one cache line a read)
 
 
 def softening_tables(kernel_name):
@@ -45,9 +44,8 @@ def softening_tables(kernel_name):
     w_dwq = kernels.kernel_function(kernel_name, 3)
     support = float(module.SUPPORT)
     force, potential, dh = _tables(w_dwq, module.SIGMA[2], support, TABLE_SIZE, FINE)
-    table = np.zeros((TABLE_SIZE + 2, 4))   # a spare last row: q just below S reads k + 1 safely
+    table = np.zeros((TABLE_SIZE + 2, 3))   # a spare last row: q just below S reads k + 1 safely
     table[:-1, 0], table[:-1, 1], table[:-1, 2] = force, potential, dh
-    table[:-1, 3] = module.SIGMA[2] * _gradient_factor(w_dwq, support, TABLE_SIZE)
     table[-1] = table[-2]
     return Softening(support=support, step=support / TABLE_SIZE, force=force, potential=potential, dh=dh,
                      table=table)
@@ -93,15 +91,6 @@ def _tables(w_dwq, sigma, support, size, fine):
 
 
 @jit
-def _gradient_factor(w_dwq, support, size):
-    """f'(q)/q at the tables' points: grad W = SIGMA h^-5 (f'/q) (x_i - x_j) in 3D."""
-    out = np.empty(size + 1)
-    for t in range(size + 1):
-        out[t] = w_dwq(t * support / size)[1]
-    return out
-
-
-@jit
 def _norm(w_dwq, sigma, support):
     """4 pi sigma int_0^S f s^2 ds (one for a normalised kernel): F(0) is divided by it as M is."""
     n = 20000
@@ -131,15 +120,6 @@ def softened(soft, q):
     row, nxt = soft.table[k], soft.table[k + 1]
     return (row[0] + frac * (nxt[0] - row[0]), row[1] + frac * (nxt[1] - row[1]),
             row[2] + frac * (nxt[2] - row[2]))
-
-
-@jit_term
-def kernel_gradient(soft, q):
-    """SIGMA f'(q)/q at q < S (the kernel's gradient factor, for the softening correction)."""
-    t = q * (1.0 / soft.step)
-    k = int(t)
-    frac = t - k
-    return soft.table[k, 3] + frac * (soft.table[k + 1, 3] - soft.table[k, 3])
 
 
 @jit_term

@@ -22,7 +22,7 @@ its walk visits nodes: the sums are the same for any number of threads.
 
 Per particle the walk gives the acceleration, the potential (per unit mass, negative) and
 sum_j m_j d phi_ij(h_i) / dh_i over its softened neighbours (the zeta of variable h's softening
-correction, sphsim.engine.gravity.correction).
+correction, sphsim.engine.physics.self_gravity_softening).
 """
 import numpy as np
 from numba import prange

@@ -64,9 +64,19 @@ EFFECTS = {
     "viscosity_switch": "sphsim.engine.physics.viscosity_switch",
     "conductivity": "sphsim.engine.physics.conductivity",
     "self_gravity": "sphsim.engine.physics.self_gravity",
+    "self_gravity_softening": "sphsim.engine.physics.self_gravity_softening",
     "energy": "sphsim.engine.physics.energy",
     "variable_h": "sphsim.engine.physics.variable_h",
 }
+
+# Terms no scene names: the scheme adds each where a scene names all the effects it lists.
+DERIVED_EFFECTS = {"self_gravity_softening": ("self_gravity", "variable_h")}
+
+
+def derived_effects(effect_names):
+    """The derived terms a scene with these effects gets."""
+    return [name for name, needs in DERIVED_EFFECTS.items() if set(needs) <= set(effect_names)]
+
 
 # The config section an effect reads where it is not named after the effect (the issue's and
 # the field's `gravity.G` for self_gravity): `sphsim info` hides it with its effect.
