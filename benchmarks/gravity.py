@@ -110,8 +110,9 @@ def cost(n):
     state_a, state_b = copy(), copy()
     without(state_b)   # its field once, then never again: the loops run as with gravity, the walk not
     without._fill_fields = lambda state: None
-    total_s = timed(lambda: with_gravity(state_a))
-    hydro_s = timed(lambda: without(state_b))
+    repeat = min(10, max(2, 1_000_000 // n))   # the difference of two times: more tries at small N
+    total_s = timed(lambda: with_gravity(state_a), repeat)
+    hydro_s = timed(lambda: without(state_b), repeat)
     row = dict(n=n, gravity_s=total_s - hydro_s, hydro_s=hydro_s, ratio=(total_s - hydro_s) / hydro_s)
     print(json.dumps(row), flush=True)
     return row
