@@ -148,3 +148,19 @@ def test_the_softening_correction_is_not_named_but_comes_with_variable_h():
         sphsim.load_scene("polytrope", {"effects": ["pressure", "self_gravity", "self_gravity_softening"]})
     assert "self_gravity_softening" in term_effects(["pressure", "self_gravity", "variable_h"])
     assert "self_gravity_softening" not in term_effects(["pressure", "self_gravity"])
+
+
+def test_a_polytrope_run_reports_its_lane_emden_error(tmp_path):
+    """`sphsim run configs/polytrope.yaml` ends with one line against Lane-Emden, whose number is
+    the L1 of the last snapshot's density against the exact profile."""
+    proc = cli("run", "configs/polytrope.yaml", "--set", "particles.n=400", "--set", "time.t_end=0.2",
+               "--set", "output.every=0.2", "-o", tmp_path / "run")
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 0, err
+    line = out.strip().splitlines()[-1]
+    snap = sphsim.read_snapshot(tmp_path / "run" / "snapshot_0001.h5")
+    r = np.sqrt(((snap.data["x"] - (snap.data["m"] * snap.data["x"]).sum(axis=1)[:, None]) ** 2).sum(axis=0))
+    rho = exact.polytrope_density(r, 1.0, 1.0)
+    inside = r < 0.8
+    l1 = np.abs(snap.data["rho"][inside] - rho[inside]).sum() / rho[inside].sum()
+    assert line == f"density profile vs Lane-Emden n = 1: relative L1 error {l1:.3%} (r < 0.8 R)"

@@ -59,6 +59,10 @@ def summary_line(snapshot):
         errors = shock_tube_errors(snapshot)
         return "shock tube vs exact Riemann solution, relative L1 (|x| < 0.5): " + \
             ", ".join(f"{k} {v:.2%}" for k, v in errors.items())
+    if snapshot.parameters.get("scene") == "polytrope":
+        from sphsim.analysis.self_gravity import polytrope_error
+
+        return f"density profile vs Lane-Emden n = 1: relative L1 error {polytrope_error(snapshot):.3%} (r < 0.8 R)"
     error = profile_error(snapshot)
     if error is None or not np.isfinite(error):
         return None

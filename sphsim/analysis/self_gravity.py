@@ -70,3 +70,13 @@ def density_l1(r, rho, exact, r_max):
     inside = np.asarray(r) < r_max
     reference = exact(np.asarray(r)[inside])
     return float(np.abs(np.asarray(rho)[inside] - reference).sum() / reference.sum())
+
+
+def polytrope_error(snapshot, within=0.8):
+    """Relative L1 of a polytrope snapshot's density against Lane-Emden over r < within R, r from
+    the centre of mass (the exact mass and radius from its stored exact.* parameters)."""
+    d, p = snapshot.data, snapshot.parameters
+    centre = (d["m"] * d["x"]).sum(axis=1) / d["m"].sum()
+    r = np.sqrt(((d["x"] - centre[:, None]) ** 2).sum(axis=0))
+    mass, radius = float(p["exact.mass"]), float(p["exact.radius"])
+    return density_l1(r, d["rho"], lambda s: polytrope_density(s, mass, radius), within * radius)

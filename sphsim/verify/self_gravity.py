@@ -30,11 +30,7 @@ def run_config(name, out, n, overrides=()):
 
 def polytrope_l1(snap, within=0.8):
     """Relative L1 of the density against Lane-Emden over r < within R (r from the centre of mass)."""
-    d, p = snap.data, snap.parameters
-    centre = (d["m"] * d["x"]).sum(axis=1) / d["m"].sum()
-    r = np.sqrt(((d["x"] - centre[:, None]) ** 2).sum(axis=0))
-    mass, radius = float(p["exact.mass"]), float(p["exact.radius"])
-    return exact.density_l1(r, d["rho"], lambda s: exact.polytrope_density(s, mass, radius), within * radius)
+    return exact.polytrope_error(snap, within)
 
 
 def polytrope(n, out, t_end=None):
