@@ -32,10 +32,21 @@ FINE = 8
 class Softening(NamedTuple):
     support: float      # S: the kernel's support in units of h
     step: float         # S / TABLE_SIZE
-    force: np.ndarray   # F at q = k step, k = 0 .. TABLE_SIZE
-    potential: np.ndarray   # P
-    dh: np.ndarray      # D
-    table: np.ndarray   # (TABLE_SIZE + 2, 3): F, P and D side by side (one index, one cache line a read)
+    table: np.ndarray   # (TABLE_SIZE + 2, 3): F, P and D at q = k step side by side (one index, one
+                        # cache line a read); a spare last row, so q just below S reads k + 1 safely
+
+    @property
+    def force(self):
+        """F at q = k step, k = 0 .. TABLE_SIZE."""
+        return self.table[:-1, 0]
+
+    @property
+    def potential(self):
+        return self.table[:-1, 1]
+
+    @property
+    def dh(self):
+        return self.table[:-1, 2]
 
 
 def softening_tables(kernel_name):
@@ -43,16 +54,14 @@ def softening_tables(kernel_name):
     module = kernels.kernel_module(kernel_name)
     w_dwq = kernels.kernel_function(kernel_name, 3)
     support = float(module.SUPPORT)
-    force, potential, dh = _tables(w_dwq, module.SIGMA[2], support, TABLE_SIZE, FINE)
-    table = np.zeros((TABLE_SIZE + 2, 3))   # a spare last row: q just below S reads k + 1 safely
-    table[:-1, 0], table[:-1, 1], table[:-1, 2] = force, potential, dh
+    table = np.empty((TABLE_SIZE + 2, 3))
+    table[:-1, 0], table[:-1, 1], table[:-1, 2] = _tables(w_dwq, support, TABLE_SIZE, FINE)
     table[-1] = table[-2]
-    return Softening(support=support, step=support / TABLE_SIZE, force=force, potential=potential, dh=dh,
-                     table=table)
+    return Softening(support=support, step=support / TABLE_SIZE, table=table)
 
 
 @jit
-def _tables(w_dwq, sigma, support, size, fine):
+def _tables(w_dwq, support, size, fine):
     """(F, P, D) on size + 1 points: M(q) by Simpson's rule over `fine` pairs of sub-intervals."""
     n = size * fine * 2
     ds = support / n
@@ -67,7 +76,8 @@ def _tables(w_dwq, sigma, support, size, fine):
         for p in range(t * per, (t + 1) * per, 2):
             acc += integrand[p] + 4.0 * integrand[p + 1] + integrand[p + 2]
         mass[t + 1] = mass[t] + acc * ds / 3.0
-    mass *= 1.0 / mass[size]   # M(S) = 1: the whole particle inside its support (4 pi sigma folded in)
+    total = mass[size]   # int_0^S f s^2 ds: 1 / (4 pi SIGMA) for a normalised kernel
+    mass *= 1.0 / total   # M(S) = 1: the whole particle inside its support
     step = support / size
     force = np.empty(size + 1)
     potential = np.empty(size + 1)
@@ -80,7 +90,7 @@ def _tables(w_dwq, sigma, support, size, fine):
         g0 = mass[t] / (q0 * q0) if t > 0 else 0.0
         g1 = mass[t + 1] / (q1 * q1)
         potential[t] = potential[t + 1] + 0.5 * (g0 + g1) * step
-    force[0] = 4.0 * np.pi * sigma * w_dwq(0.0)[0] / 3.0 / _norm(w_dwq, sigma, support)
+    force[0] = w_dwq(0.0)[0] / (3.0 * total)   # M(q) -> f(0) q^3 / (3 total) as q -> 0
     for t in range(1, size + 1):
         q = t * step
         force[t] = mass[t] / (q * q * q)
@@ -88,27 +98,6 @@ def _tables(w_dwq, sigma, support, size, fine):
     dh[0] = potential[0]
     dh[size] = 0.0
     return force, potential, dh
-
-
-@jit
-def _norm(w_dwq, sigma, support):
-    """4 pi sigma int_0^S f s^2 ds (one for a normalised kernel): F(0) is divided by it as M is."""
-    n = 20000
-    ds = support / n
-    acc = 0.0
-    for k in range(0, n, 2):
-        a, b, c = k * ds, (k + 1) * ds, (k + 2) * ds
-        acc += w_dwq(a)[0] * a * a + 4.0 * w_dwq(b)[0] * b * b + w_dwq(c)[0] * c * c
-    return 4.0 * np.pi * sigma * acc * ds / 3.0
-
-
-@jit_term
-def lookup(table, step, q):
-    """table at q (linear between its points); q < S."""
-    t = q / step
-    k = int(t)
-    frac = t - k
-    return table[k] + frac * (table[k + 1] - table[k])
 
 
 @jit_term
@@ -120,35 +109,3 @@ def softened(soft, q):
     row, nxt = soft.table[k], soft.table[k + 1]
     return (row[0] + frac * (nxt[0] - row[0]), row[1] + frac * (nxt[1] - row[1]),
             row[2] + frac * (nxt[2] - row[2]))
-
-
-@jit_term
-def pair_force(soft, r2, hi, hj):
-    """The symmetric softened factor f with a_i = -G m_j f (x_i - x_j): the mean of the fields of
-    j spread over h_i and over h_j, so the pair's forces are equal and opposite; 1/r^3 beyond both."""
-    r = np.sqrt(r2)
-    fi = one_force(soft, r, r2, hi)
-    fj = one_force(soft, r, r2, hj)
-    return 0.5 * (fi + fj)
-
-
-@jit_term
-def one_force(soft, r, r2, h):
-    q = r / h
-    if q >= soft.support:
-        return 1.0 / (r2 * r)
-    return lookup(soft.force, soft.step, q) / (h * h * h)
-
-
-@jit_term
-def pair_potential(soft, r, hi, hj):
-    """The symmetric softened potential per unit G m_j (negative): the mean over h_i and h_j."""
-    return 0.5 * (one_potential(soft, r, hi) + one_potential(soft, r, hj))
-
-
-@jit_term
-def one_potential(soft, r, h):
-    q = r / h
-    if q >= soft.support:
-        return -1.0 / r
-    return -lookup(soft.potential, soft.step, q) / h
