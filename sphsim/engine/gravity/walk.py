@@ -128,16 +128,11 @@ def _expand(k, g, mass, com, quad, quadrupole, field, grad, curv, pot):
     curv[8] += (a - bz * z) * y
     curv[9] -= bx * y * z
     if quadrupole:
-        q = quad[k]
-        qx = q[0] * x + q[3] * y + q[4] * z
-        qy = q[3] * x + q[1] * y + q[5] * z
-        qz = q[4] * x + q[5] * y + q[2] * z
-        rqr = x * qx + y * qy + z * qz
-        radial = -2.5 * rqr * inv5 * inv2
-        field[0] += radial * x + qx * inv5
-        field[1] += radial * y + qy * inv5
-        field[2] += radial * z + qz * inv5
-        pot[0] -= 0.5 * rqr * inv5
+        ax, ay, az, qpot = _quadrupole_field(quad[k], x, y, z, inv2, inv5)
+        field[0] += ax
+        field[1] += ay
+        field[2] += az
+        pot[0] += qpot
 
 
 @jit_inline
@@ -191,24 +186,29 @@ def _multipole(p, k, mass, com, quad, quadrupole, x, acc, phi):
     r2 = rx * rx + ry * ry + rz * rz
     inv = 1.0 / np.sqrt(r2)
     inv2 = inv * inv
-    inv3 = inv * inv2
-    if not quadrupole:
-        acc[0, p] -= mass[k] * inv3 * rx
-        acc[1, p] -= mass[k] * inv3 * ry
-        acc[2, p] -= mass[k] * inv3 * rz
-        phi[p] -= mass[k] * inv
-        return
-    inv5 = inv3 * inv2
-    q = quad[k]
-    qx = q[0] * rx + q[3] * ry + q[4] * rz
-    qy = q[3] * rx + q[1] * ry + q[5] * rz
-    qz = q[4] * rx + q[5] * ry + q[2] * rz
-    rqr = rx * qx + ry * qy + rz * qz
-    radial = -mass[k] * inv3 - 2.5 * rqr * inv5 * inv2
-    acc[0, p] += radial * rx + qx * inv5
-    acc[1, p] += radial * ry + qy * inv5
-    acc[2, p] += radial * rz + qz * inv5
-    phi[p] += -mass[k] * inv - 0.5 * rqr * inv5
+    m3 = mass[k] * inv * inv2
+    acc[0, p] -= m3 * rx
+    acc[1, p] -= m3 * ry
+    acc[2, p] -= m3 * rz
+    phi[p] -= mass[k] * inv
+    if quadrupole:
+        ax, ay, az, pot = _quadrupole_field(quad[k], rx, ry, rz, inv2, inv * inv2 * inv2)
+        acc[0, p] += ax
+        acc[1, p] += ay
+        acc[2, p] += az
+        phi[p] += pot
+
+
+@jit_inline
+def _quadrupole_field(q, x, y, z, inv2, inv5):
+    """The quadrupole's acceleration and potential at r = (x, y, z) from the node's centre of
+    mass (per unit G): Q r/r^5 - (5/2)(r.Q.r) r/r^7 and -(r.Q.r)/(2 r^5)."""
+    qx = q[0] * x + q[3] * y + q[4] * z
+    qy = q[3] * x + q[1] * y + q[5] * z
+    qz = q[4] * x + q[5] * y + q[2] * z
+    rqr = x * qx + y * qy + z * qz
+    radial = -2.5 * rqr * inv5 * inv2
+    return radial * x + qx * inv5, radial * y + qy * inv5, radial * z + qz * inv5, -0.5 * rqr * inv5
 
 
 @jit_inline
