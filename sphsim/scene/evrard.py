@@ -12,10 +12,10 @@ import numpy as np
 from sphsim.analysis import self_gravity as exact
 from sphsim.engine.particles import new_particles
 from sphsim.errors import ConfigError
-from sphsim.scene.polytrope import COUNT_KEY, mean_spacing, particle_count  # noqa: F401
 from sphsim.scene.resolution import with_smoothing
-from sphsim.scene.sphere import check_3d, stretched_ball
-from sphsim.scene.toy_star import Derived, fixed_h_or
+from sphsim.scene.sphere import (COUNT_KEY, check_3d, mean_spacing, parameters, particle_count,  # noqa: F401
+                                 smoothing_length, stretched_ball)
+from sphsim.scene.toy_star import Derived
 
 SECTIONS = ("particles", "star")
 THERMAL = 0.05   # u = THERMAL G M / R
@@ -25,19 +25,12 @@ def derive(scene):
     check_3d(scene)
     if scene.eos.kind != "ideal_gas":
         raise ConfigError(f"eos.kind: the evrard scene is an ideal gas (got {scene.eos.kind})")
-    from sphsim.engine import kernels
-
-    eta = kernels.kernel_module(scene.kernel.kind).ETA
-    h = fixed_h_or(scene, lambda: eta * scene.kernel.h_factor * mean_spacing(scene))
+    h = smoothing_length(scene)
     star, G = scene.star, scene.gravity.G
     extra = {"particles.mass": star.mass / scene.particles.n, "exact.mass": star.mass, "exact.radius": star.radius,
              "exact.G": G, "exact.u": THERMAL * G * star.mass / star.radius,
              "exact.potential_energy": exact.evrard_potential_energy(star.mass, star.radius, G)}
-    return with_smoothing(scene, Derived(lam=0.0, h=float(h), mass=star.mass, radius=star.radius, extra=extra))
-
-
-def parameters(scene, derived):
-    return {"kernel.h": derived.h, "kernel.h_rule": str(scene.kernel.h), **derived.extra}
+    return with_smoothing(scene, Derived(lam=0.0, h=h, mass=star.mass, radius=star.radius, extra=extra))
 
 
 def mass_fraction(r, radius):

@@ -13,20 +13,12 @@ import numpy as np
 from sphsim.analysis import self_gravity as exact
 from sphsim.engine.particles import new_particles
 from sphsim.errors import ConfigError
-from sphsim.scene.resolution import UNIT_BALL_VOLUME, with_smoothing
-from sphsim.scene.sphere import check_3d, stretched_ball
-from sphsim.scene.toy_star import Derived, fixed_h_or
+from sphsim.scene.resolution import with_smoothing
+from sphsim.scene.sphere import (COUNT_KEY, check_3d, mean_spacing, parameters, particle_count,  # noqa: F401
+                                 smoothing_length, stretched_ball)
+from sphsim.scene.toy_star import Derived
 
 SECTIONS = ("particles", "star")
-COUNT_KEY = "particles.n"
-
-
-def particle_count(scene):
-    return scene.particles.n
-
-
-def mean_spacing(scene):
-    return scene.star.radius * (UNIT_BALL_VOLUME[2] / scene.particles.n) ** (1.0 / 3.0)
 
 
 def derive(scene):
@@ -34,19 +26,12 @@ def derive(scene):
     if scene.eos.kind != "polytropic" or scene.eos.n != 1.0:
         raise ConfigError(f"eos: the polytrope scene is the n = 1 polytrope (eos.kind: polytropic, eos.n: 1; "
                           f"got {scene.eos.kind}, n = {scene.eos.n:g}), whose Lane-Emden profile is exact")
-    from sphsim.engine import kernels
-
-    eta = kernels.kernel_module(scene.kernel.kind).ETA
-    h = fixed_h_or(scene, lambda: eta * scene.kernel.h_factor * mean_spacing(scene))
+    h = smoothing_length(scene)
     radius = exact.polytrope_radius(scene.eos.k, scene.gravity.G)
     extra = {"particles.mass": scene.star.mass / scene.particles.n, "exact.radius": radius,
              "exact.central_density": exact.polytrope_central_density(scene.star.mass, radius),
              "exact.mass": scene.star.mass, "exact.k": scene.eos.k, "exact.n": 1.0, "exact.G": scene.gravity.G}
-    return with_smoothing(scene, Derived(lam=0.0, h=float(h), mass=scene.star.mass, radius=radius, extra=extra))
-
-
-def parameters(scene, derived):
-    return {"kernel.h": derived.h, "kernel.h_rule": str(scene.kernel.h), **derived.extra}
+    return with_smoothing(scene, Derived(lam=0.0, h=h, mass=scene.star.mass, radius=radius, extra=extra))
 
 
 def initial_state(scene, derived, relax):

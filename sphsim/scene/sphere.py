@@ -10,6 +10,33 @@ fraction (s_k / s_N)^3 of a uniform ball.
 import numpy as np
 
 from sphsim.errors import ConfigError
+from sphsim.scene.resolution import UNIT_BALL_VOLUME
+from sphsim.scene.toy_star import fixed_h_or
+
+COUNT_KEY = "particles.n"
+
+
+def particle_count(scene):
+    return scene.particles.n
+
+
+def mean_spacing(scene):
+    """(V/N)^(1/3) of the ball of radius star.radius the particles start in."""
+    return scene.star.radius * (UNIT_BALL_VOLUME[2] / scene.particles.n) ** (1.0 / 3.0)
+
+
+def smoothing_length(scene):
+    """h: kernel.neighbours or kernel.h where given, else the kernel's ETA x kernel.h_factor x the
+    mean spacing (variable h starts from it)."""
+    from sphsim.engine import kernels
+
+    eta = kernels.kernel_module(scene.kernel.kind).ETA
+    return float(fixed_h_or(scene, lambda: eta * scene.kernel.h_factor * mean_spacing(scene)))
+
+
+def parameters(scene, derived):
+    """What a star scene stores beside the scene: h, its rule, and the exact values (derived.extra)."""
+    return {"kernel.h": derived.h, "kernel.h_rule": str(scene.kernel.h), **derived.extra}
 
 
 def stretched_ball(n, radius, mass_fraction):
