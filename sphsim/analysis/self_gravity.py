@@ -76,7 +76,13 @@ def polytrope_error(snapshot, within=0.8):
     """Relative L1 of a polytrope snapshot's density against Lane-Emden over r < within R, r from
     the centre of mass (the exact mass and radius from its stored exact.* parameters)."""
     d, p = snapshot.data, snapshot.parameters
-    centre = (d["m"] * d["x"]).sum(axis=1) / d["m"].sum()
-    r = np.sqrt(((d["x"] - centre[:, None]) ** 2).sum(axis=0))
+    r = radii(d["m"], d["x"])
     mass, radius = float(p["exact.mass"]), float(p["exact.radius"])
     return density_l1(r, d["rho"], lambda s: polytrope_density(s, mass, radius), within * radius)
+
+
+def radii(m, x):
+    """Each particle's distance from the centre of mass of masses m (N,) at positions x (3, N): a
+    star that drifted is measured about itself."""
+    centre = (m * x).sum(axis=1) / m.sum()
+    return np.sqrt(((x - centre[:, None]) ** 2).sum(axis=0))

@@ -19,18 +19,24 @@ from sphsim.viz.plotting import draw_snapshot
 CONFIGS = Path(__file__).parents[1] / "configs"
 
 
-def run_config(name, out, per_side, overrides=()):
-    """Run configs/NAME.yaml at `per_side` into out/NAME; (its last snapshot, wall seconds)."""
-    from sphsim.io.snapshot import read_snapshot
+def run_shipped(name, out, overrides=()):
+    """Run configs/NAME.yaml with `overrides` into out/NAME; (its run summary, wall seconds)."""
     from sphsim.run.simulation import Simulation
     from sphsim.scene.config import load_scene
 
     started = time.perf_counter()
     folder = Path(out) / name
-    scene = load_scene(CONFIGS / f"{name}.yaml", [f"particles.per_side={per_side}", f"output.dir={folder}",
-                                                  *overrides])
+    scene = load_scene(CONFIGS / f"{name}.yaml", [f"output.dir={folder}", *overrides])
     summary = Simulation(scene).run(folder, overwrite=True)
-    return read_snapshot(summary["snapshots"][-1]), time.perf_counter() - started
+    return summary, time.perf_counter() - started
+
+
+def run_config(name, out, per_side, overrides=()):
+    """Run configs/NAME.yaml at `per_side` into out/NAME; (its last snapshot, wall seconds)."""
+    from sphsim.io.snapshot import read_snapshot
+
+    summary, wall = run_shipped(name, out, [f"particles.per_side={per_side}", *overrides])
+    return read_snapshot(summary["snapshots"][-1]), wall
 
 
 def _radius(snap, centre=None):

@@ -4,28 +4,19 @@ potential energy against -(2/3) G M^2 / R), and two polytropes colliding (energy
 mass bound to the remnant), each from its shipped config at a given N.
 """
 import csv
-import time
 from pathlib import Path
 
 import numpy as np
 
 from sphsim.analysis import self_gravity as exact
+from sphsim.verify.hard_cases import run_shipped
 from sphsim.verify.report import row
 from sphsim.viz.plotting import draw_snapshot
-
-CONFIGS = Path(__file__).parents[1] / "configs"
 
 
 def run_config(name, out, n, overrides=()):
     """Run configs/NAME.yaml with N particles into out/NAME; (summary, wall seconds)."""
-    from sphsim.run.simulation import Simulation
-    from sphsim.scene.config import load_scene
-
-    started = time.perf_counter()
-    folder = Path(out) / name
-    scene = load_scene(CONFIGS / f"{name}.yaml", [f"particles.n={n}", f"output.dir={folder}", *overrides])
-    summary = Simulation(scene).run(folder, overwrite=True)
-    return summary, time.perf_counter() - started
+    return run_shipped(name, out, [f"particles.n={n}", *overrides])
 
 
 def polytrope_l1(snap, within=0.8):
@@ -108,17 +99,12 @@ def collision(n, out, t_end=None):
     """configs/collide_self_gravity.yaml with n particles a star: total energy and momentum over
     the run, and the mass bound to the remnant at the end."""
     from sphsim.io.snapshot import read_snapshot
-    from sphsim.run.simulation import Simulation
-    from sphsim.scene.config import load_scene
 
-    started = time.perf_counter()
-    folder = Path(out) / "collide_self_gravity"
-    overrides = [f"star1.n={n}", f"star2.n={n}", f"output.dir={folder}"] + \
+    overrides = [f"star1.n={n}", f"star2.n={n}"] + \
         ([] if t_end is None else [f"time.t_end={t_end}", "collision.relax_time=1"])
-    summary = Simulation(load_scene(CONFIGS / "collide_self_gravity.yaml", overrides)).run(folder, overwrite=True)
-    wall = time.perf_counter() - started
+    summary, wall = run_shipped("collide_self_gravity", out, overrides)
     snap = read_snapshot(summary["snapshots"][-1])
-    series = energies(folder)
+    series = energies(Path(out) / "collide_self_gravity")
     total = series["total_energy"]
     momentum = max(np.abs(series[f"momentum_{k}"]).max() for k in "xyz")
     star_momentum = 0.5 * float(snap.parameters["collision.speed"]) * float(snap.data["m"].sum()) / 2

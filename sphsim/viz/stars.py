@@ -19,9 +19,8 @@ def is_star_under_self_gravity(parameters):
 def profile(snapshot):
     """(r from the centre of mass, rho, r grid, reference rho, its label)."""
     p, d = snapshot.parameters, snapshot.data
-    x, m = d["x"], d["m"]
-    centre = (m * x).sum(axis=1) / m.sum()
-    r = np.sqrt(((x - centre[:, None]) ** 2).sum(axis=0))
+    m = d["m"]
+    r = exact.radii(m, d["x"])
     mass, radius = float(p.get("exact.mass", m.sum())), float(p["exact.radius"])
     grid = np.linspace(1e-3 * radius, 1.05 * radius, 400)
     if p["scene"] == "polytrope":
