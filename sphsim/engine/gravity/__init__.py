@@ -17,8 +17,9 @@ from sphsim.engine.gravity.softening import softening_tables
 from sphsim.engine.gravity.walk import direct_field, tree_field
 from sphsim.engine.neighbours.tree import build_tree
 
-# Particles per leaf (group): a walk per group, shared by its particles. Measured on the
-# relaxed polytrope (benchmarks/gravity.py): see the docs' self-gravity page.
+# Particles per leaf (group): a walk per group, shared by its particles. On the polytrope's start,
+# theta 0.5, 2 threads, one run each: 16, 32, 64 a leaf took 0.59, 0.57, 0.66 s at N = 1e5 and
+# 6.1, 5.5, 5.9 s at 1e6, within this machine's 20-40% noise of one another; 16 kept.
 LEAF_SIZE = 16
 
 

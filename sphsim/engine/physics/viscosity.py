@@ -59,17 +59,7 @@ def monaghan_corrected(i, j, dx, dy, dz, gi, gj, h, S, alpha, beta):
     still antisymmetric, so momentum and energy stay conserved. (monaghan itself is left as it
     was, so the standard scenes' numbers do not move by an ulp.)"""
     vx, vy, vz = S.v[0, i] - S.v[0, j], S.v[1, i] - S.v[1, j], S.v[2, i] - S.v[2, j]
-    vr = vx * dx + vy * dy + vz * dz
-    if vr >= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, 0.0
-    r2 = dx * dx + dy * dy + dz * dz
-    mu = h * vr / (r2 + 0.01 * h * h)
-    c_ij = 0.5 * (S.cs[i] + S.cs[j])
-    pi_ij = (-alpha * c_ij * mu + beta * mu * mu) / (0.5 * (S.rho[i] + S.rho[j]))
-    s = -S.m[j] * pi_ij * 0.5
-    gx, gy, gz = gi[0] + gj[0], gi[1] + gj[1], gi[2] + gj[2]
-    vsig = c_ij - vr / math.sqrt(r2)
-    return s * gx, s * gy, s * gz, -0.5 * s * (vx * gx + vy * gy + vz * gz), vsig
+    return _corrected_pair(i, j, vx, vy, vz, vx * dx + vy * dy + vz * dz, dx, dy, dz, gi, gj, h, S, alpha, beta)
 
 
 @jit_term
@@ -87,7 +77,13 @@ def monaghan_reconstructed(i, j, dx, dy, dz, gi, gj, ri, rj, h, S, alpha, beta):
     nj = rj0 * dx + rj1 * dy + rj2 * dz
     phi = 4.0 * ni * nj / ((ni + nj) * (ni + nj)) if ni * nj > 0.0 else 0.0
     rx, ry, rz = vx - 0.5 * phi * (ri0 + rj0), vy - 0.5 * phi * (ri1 + rj1), vz - 0.5 * phi * (ri2 + rj2)
-    vr = rx * dx + ry * dy + rz * dz
+    return _corrected_pair(i, j, vx, vy, vz, rx * dx + ry * dy + rz * dz, dx, dy, dz, gi, gj, h, S, alpha, beta)
+
+
+@jit_term
+def _corrected_pair(i, j, vx, vy, vz, vr, dx, dy, dz, gi, gj, h, S, alpha, beta):
+    """Pi_ij from the approach speed vr (of the actual or the reconstructed velocities) with the
+    mean corrected gradient; the heating from the actual v_ij = (vx, vy, vz)."""
     if vr >= 0.0:
         return 0.0, 0.0, 0.0, 0.0, 0.0
     r2 = dx * dx + dy * dy + dz * dz
